@@ -1,0 +1,169 @@
+"""Our damped-least-squares IK against pink's ``solve_ik`` on the same model and targets.
+
+Both solvers get the same 28-DOF human (free-flyer pelvis, nv = 34), the same start posture
+(standing neutral) and the same targets: the right hand at the forward kinematics of random
+in-limit upper-body postures (reachable by construction), both feet held in place (position
+and orientation), the left hand and head held in place at lower priority or cost, and a
+posture regularisation. Each solver iterates from the neutral posture until the hand is within
+``TOL_M`` and the feet within ``TOL_M`` / ``TOL_RAD`` (or gives up), and we time whole solves
+and single iterations. pink uses its default configuration limits, daqp, ``dt = 1`` and
+Levenberg-Marquardt damping; its costs mirror our priorities (feet 100, hand 1, holds 0.1,
+posture 1e-3).
+
+Run: ``.venv/bin/python benchmarks/bench_ik.py [--targets N]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import pink
+import pinocchio as pin
+from pink.tasks import FrameTask, PostureTask
+
+from benchmarks._stats import machine_line
+from human_model import Anthropometry, HumanModel
+from human_model.ik import IKOptions, solve_ik
+
+TOL_M = 1e-4
+TOL_RAD = 1e-3
+MAX_ITERS = 200
+
+
+def make_targets(human: HumanModel, n: int, seed: int) -> list[np.ndarray]:
+    rng = np.random.default_rng(seed)
+    q0 = human.q_neutral()
+    upper = [
+        i
+        for i, n_ in enumerate(human.dof_names)
+        if not any(k in n_ for k in ("hip", "knee", "ankle"))
+    ]
+    out = []
+    for _ in range(n):
+        q = q0.copy()
+        for i in upper:
+            q[7 + i] = rng.uniform(human.lower_limits_rad[i], human.upper_limits_rad[i])
+        out.append(human.effector_placement(q, "right_hand").translation.copy())
+    return out
+
+
+def run_ours(human: HumanModel, targets: list[np.ndarray]) -> dict[str, np.ndarray]:
+    q0 = human.q_neutral()
+    opts = IKOptions(
+        position_tolerance_m=TOL_M, orientation_tolerance_rad=TOL_RAD, max_iterations=MAX_ITERS
+    )
+    for p in targets[:5]:
+        solve_ik(human, q0, {"right_hand": p}, opts)
+    times, iters, errs, ok = [], [], [], []
+    for p in targets:
+        t0 = time.perf_counter()
+        res = solve_ik(human, q0, {"right_hand": p}, opts)
+        times.append(time.perf_counter() - t0)
+        iters.append(max(res.iterations, 1))
+        errs.append(res.position_error_m)
+        ok.append(res.converged)
+    return {
+        "time": np.array(times),
+        "iters": np.array(iters),
+        "err": np.array(errs),
+        "ok": np.array(ok),
+    }
+
+
+def run_pink(human: HumanModel, targets: list[np.ndarray]) -> dict[str, np.ndarray]:
+    model = human.model
+    q0 = human.q_neutral()
+    data0 = model.createData()
+    pin.framesForwardKinematics(model, data0, q0)
+
+    def placement(name: str) -> pin.SE3:
+        return data0.oMf[model.getFrameId(name)].copy()
+
+    def solve(p: np.ndarray) -> tuple[int, float, bool]:
+        config = pink.Configuration(model, model.createData(), q0.copy())
+        hand = FrameTask("right_hand", position_cost=1.0, orientation_cost=0.0, lm_damping=0.5)
+        hand.set_target(pin.SE3(placement("right_hand").rotation, p))
+        tasks = [hand]
+        for foot in ("right_foot", "left_foot"):
+            t = FrameTask(foot, position_cost=100.0, orientation_cost=100.0)
+            t.set_target(placement(foot))
+            tasks.append(t)
+        for held in ("left_hand", "head"):
+            t = FrameTask(held, position_cost=0.1, orientation_cost=0.0)
+            t.set_target(placement(held))
+            tasks.append(t)
+        posture = PostureTask(cost=1e-3)
+        posture.set_target(q0)
+        tasks.append(posture)
+        for it in range(1, MAX_ITERS + 1):
+            v = pink.solve_ik(config, tasks, dt=1.0, solver="daqp", safety_break=False)
+            config.integrate_inplace(v, 1.0)
+            err = float(
+                np.linalg.norm(config.get_transform_frame_to_world("right_hand").translation - p)
+            )
+            feet_ok = all(
+                np.linalg.norm(
+                    config.get_transform_frame_to_world(f).translation - placement(f).translation
+                )
+                < TOL_M
+                for f in ("right_foot", "left_foot")
+            )
+            if err < TOL_M and feet_ok:
+                return it, err, True
+        return MAX_ITERS, err, False
+
+    for p in targets[:3]:
+        solve(p)
+    times, iters, errs, ok = [], [], [], []
+    for p in targets:
+        t0 = time.perf_counter()
+        it, err, conv = solve(p)
+        times.append(time.perf_counter() - t0)
+        iters.append(it)
+        errs.append(err)
+        ok.append(conv)
+    return {
+        "time": np.array(times),
+        "iters": np.array(iters),
+        "err": np.array(errs),
+        "ok": np.array(ok),
+    }
+
+
+def report(name: str, r: dict[str, np.ndarray]) -> None:
+    per_iter = r["time"] / r["iters"]
+    print(
+        f"{name:5s} solve median {np.median(r['time']) * 1e3:7.3f} ms  p95 {np.percentile(r['time'], 95) * 1e3:7.3f} ms | "
+        f"iteration median {np.median(per_iter) * 1e6:6.1f} us  p95 {np.percentile(per_iter, 95) * 1e6:6.1f} us | "
+        f"iterations median {np.median(r['iters']):.0f} | success {100 * r['ok'].mean():5.1f} % | "
+        f"final error median {np.median(r['err']) * 1e3:.4f} mm, max {np.max(r['err']) * 1e3:.4f} mm"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--targets", type=int, default=150)
+    parser.add_argument("--seed", type=int, default=7)
+    args = parser.parse_args()
+    human = HumanModel.from_anthropometry(Anthropometry(sex="male", stature_m=1.75, mass_kg=75.0))
+    targets = make_targets(human, args.targets, args.seed)
+    print(
+        f"IK benchmark: {args.targets} reachable right-hand targets, tolerance {TOL_M * 1e3} mm; {machine_line()}"
+    )
+    ours = run_ours(human, targets)
+    theirs = run_pink(human, targets)
+    report("ours", ours)
+    report("pink", theirs)
+    ratio_solve = np.median(theirs["time"]) / np.median(ours["time"])
+    ratio_iter = np.median(theirs["time"] / theirs["iters"]) / np.median(
+        ours["time"] / ours["iters"]
+    )
+    print(
+        f"ratio pink/ours: per solve {ratio_solve:.1f}x, per iteration {ratio_iter:.1f}x (aim: >= 5x per solve)"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,34 @@
+"""Joint fatigue over time: Ma et al. closed-form model, the 3CC model, populations and cases.
+
+Pure numpy/scipy/pydantic: no Pinocchio, no viser, no dependency on ``app`` or ``human_model``.
+"""
+
+from .calibration import derive_table1_load_and_cv as derive_table1_load_and_cv
+from .calibration import fit_table2_load_model as fit_table2_load_model
+from .calibration import table2_loss as table2_loss
+from .cases import Table1Result as Table1Result
+from .cases import Table2Result as Table2Result
+from .cases import render_cases as render_cases
+from .cases import table1 as table1
+from .cases import table2 as table2
+from .errors import FatigueInputError as FatigueInputError
+from .errors import UnknownParameterError as UnknownParameterError
+from .ma_model import MaFatigueModel as MaFatigueModel
+from .ma_model import fatigue_index as fatigue_index
+from .ma_model import max_endurance_time_min as max_endurance_time_min
+from .parameters import DEFAULT_R_PER_MIN as DEFAULT_R_PER_MIN
+from .parameters import RECOVERY_RATE_DEFAULT as RECOVERY_RATE_DEFAULT
+from .parameters import Parameter as Parameter
+from .parameters import get_parameter as get_parameter
+from .population import MonteCarloResult as MonteCarloResult
+from .population import Population as Population
+from .population import TruncatedNormal as TruncatedNormal
+from .population import monte_carlo as monte_carlo
+from .schedule import RestSegment as RestSegment
+from .schedule import Schedule as Schedule
+from .schedule import WorkSegment as WorkSegment
+from .subgroups import FactorLevels as FactorLevels
+from .subgroups import LinearLoadModel as LinearLoadModel
+from .subgroups import SubgroupTable as SubgroupTable
+from .subgroups import factorial_subgroups as factorial_subgroups
+from .three_compartment import ThreeCompartmentModel as ThreeCompartmentModel

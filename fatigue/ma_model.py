@@ -1,0 +1,223 @@
+"""Ma et al. fatigue and recovery model, solved exactly per piecewise-constant segment.
+
+With capacity ``C = Gcem / Gmax`` and relative load ``f = Gload / Gmax``:
+
+* work:  ``dC/dt = -k f C``      so  ``C(t0 + τ) = C(t0) exp(-k f τ)``
+* rest:  ``dC/dt = R (1 - C)``   so  ``C(t0 + τ) = 1 - (1 - C(t0)) exp(-R τ)``
+
+``k`` (fatigue rate) and ``R`` (recovery rate) are in 1/min; the public API takes times in
+seconds. Failure happens during work when ``C`` falls to ``f``: within a work segment that
+starts at ``t0`` with capacity ``C0 > f`` this is ``t0 + ln(C0 / f) / (k f)`` if that lies in the
+segment, and ``t0`` if ``C0 <= f``. For one constant load this gives the maximum endurance time
+``MET = -ln(f) / (k f)``. No time stepping is involved, and every operation broadcasts over
+``k``, ``R``, strengths and loads, so many workers and joints are solved at once.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import FatigueInputError
+from .parameters import DEFAULT_R_PER_MIN
+from .schedule import Schedule
+
+FloatArray = NDArray[np.float64]
+
+SECONDS_PER_MINUTE = 60.0
+
+
+def work_capacity(
+    c0: ArrayLike, k_per_min: ArrayLike, relative_load: ArrayLike, dt_min: ArrayLike
+) -> FloatArray:
+    """Capacity after ``dt_min`` of work: ``C = C0 exp(-k f Δt)``."""
+    return np.asarray(c0) * np.exp(-np.asarray(k_per_min) * np.asarray(relative_load) * dt_min)
+
+
+def rest_capacity(c0: ArrayLike, R_per_min: ArrayLike, dt_min: ArrayLike) -> FloatArray:
+    """Capacity after ``dt_min`` of rest: ``C = 1 - (1 - C0) exp(-R Δt)``."""
+    return 1.0 - (1.0 - np.asarray(c0)) * np.exp(-np.asarray(R_per_min) * dt_min)
+
+
+def max_endurance_time_min(relative_load: ArrayLike, k_per_min: ArrayLike) -> FloatArray:
+    """Maximum endurance time of a constant relative load: ``MET = -ln(f) / (k f)`` (min).
+
+    Raises:
+        FatigueInputError: If ``f`` is not in (0, 1) or ``k <= 0``.
+    """
+    f = np.asarray(relative_load, dtype=np.float64)
+    k = _check_k(k_per_min)
+    if not np.all(np.isfinite(f)) or np.any(f <= 0) or np.any(f >= 1):
+        raise FatigueInputError(
+            f"relative_load must be strictly between 0 and 1, got {relative_load!r}"
+        )
+    return -np.log(f) / (k * f)
+
+
+def fatigue_index(capacity: ArrayLike) -> FloatArray:
+    """Fatigue index ``(Gmax - Gcem) / Gmax = 1 - C`` (the relative strength reduction)."""
+    return 1.0 - np.asarray(capacity, dtype=np.float64)
+
+
+def _check_k(k_per_min: ArrayLike) -> FloatArray:
+    k = np.asarray(k_per_min, dtype=np.float64)
+    if not np.all(np.isfinite(k)) or np.any(k <= 0):
+        raise FatigueInputError(
+            f"k_per_min (fatigue rate, 1/min) must be finite and > 0, got {k_per_min!r}; "
+            "k = 1/m with m the fatigue resistance in min"
+        )
+    return k
+
+
+def _check_R(R_per_min: ArrayLike) -> FloatArray:
+    R = np.asarray(R_per_min, dtype=np.float64)
+    if not np.all(np.isfinite(R)) or np.any(R < 0):
+        raise FatigueInputError(
+            f"R_per_min (recovery rate, 1/min) must be finite and >= 0, got {R_per_min!r}"
+        )
+    return R
+
+
+def _scalar_or_array(x: FloatArray) -> Any:
+    """Return a Python float for 0-d results, the array otherwise."""
+    return float(x) if x.ndim == 0 else x
+
+
+@dataclass(frozen=True)
+class MaFatigueModel:
+    """Ma et al. (2009, 2010) fatigue/recovery model with exact piecewise solution.
+
+    Attributes:
+        k_per_min: Fatigue rate ``k`` in 1/min (``k = 1/m``); scalar or array.
+        R_per_min: Recovery rate ``R`` in 1/min; scalar or array. The default is the project's
+            documented assumption :data:`fatigue.parameters.DEFAULT_R_PER_MIN` (fitted to
+            Ma et al. 2010 Table 2; the paper gives no value).
+        strength_Nm: Joint strength ``Gmax`` in N·m, needed only for torque-defined segments.
+
+    Shapes: ``k``, ``R``, ``strength_Nm`` and the schedule loads broadcast together to a
+    parameter shape ``P``; ``simulate`` returns ``P + t_s.shape`` and ``endurance_s``
+    returns ``P`` (a float when ``P == ()``).
+    """
+
+    k_per_min: Any
+    R_per_min: Any = DEFAULT_R_PER_MIN
+    strength_Nm: Any = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "k_per_min", _check_k(self.k_per_min))
+        object.__setattr__(self, "R_per_min", _check_R(self.R_per_min))
+
+    @classmethod
+    def from_fatigue_resistance(
+        cls,
+        m_min: ArrayLike,
+        R_per_min: ArrayLike = DEFAULT_R_PER_MIN,
+        strength_Nm: ArrayLike | None = None,
+    ) -> MaFatigueModel:
+        """Build from the fatigue resistance ``m = 1/k`` (min)."""
+        m = np.asarray(m_min, dtype=np.float64)
+        if not np.all(np.isfinite(m)) or np.any(m <= 0):
+            raise FatigueInputError(
+                f"m_min (fatigue resistance, min) must be finite and > 0, got {m_min!r}"
+            )
+        return cls(k_per_min=1.0 / m, R_per_min=R_per_min, strength_Nm=strength_Nm)
+
+    @property
+    def R_is_default_assumption(self) -> bool:
+        """True when ``R`` is the project default (an assumption the UI should show)."""
+        return bool(np.all(self.R_per_min == DEFAULT_R_PER_MIN))
+
+    # ------------------------------------------------------------------ core
+    def _prepare(self, schedule: Schedule) -> tuple[FloatArray, FloatArray, FloatArray, Any]:
+        seg = schedule.arrays(self.strength_Nm)
+        loads = seg.relative_load  # P_load + (n,)
+        shape = np.broadcast_shapes(loads.shape[:-1], self.k_per_min.shape, self.R_per_min.shape)
+        loads = np.broadcast_to(loads, shape + loads.shape[-1:])
+        k = np.broadcast_to(self.k_per_min, shape)
+        R = np.broadcast_to(self.R_per_min, shape)
+        return loads, k, R, seg
+
+    def segment_start_capacity(self, schedule: Schedule) -> FloatArray:
+        """Capacity at the start of each segment and at the end, shape ``P + (n + 1,)``."""
+        loads, k, R, seg = self._prepare(schedule)
+        dur_min = seg.duration_s / SECONDS_PER_MINUTE
+        c = np.ones(k.shape)
+        out = [c]
+        for j in range(dur_min.size):
+            if seg.is_work[j]:
+                c = work_capacity(c, k, loads[..., j], dur_min[j])
+            else:
+                c = rest_capacity(c, R, dur_min[j])
+            out.append(c)
+        return np.stack(out, axis=-1)
+
+    def simulate(self, schedule: Schedule, t_s: ArrayLike) -> FloatArray:
+        """Capacity ``Gcem/Gmax`` at times ``t_s`` (s) from the closed forms.
+
+        After the schedule ends the worker is taken to rest (recovery continues). The capacity
+        follows the model's equation after a failure too (the ODE does not stop); use
+        :meth:`endurance_s` to know when the task could no longer be held.
+
+        Returns:
+            Array of shape ``P + shape(t_s)``.
+        """
+        t = np.asarray(t_s, dtype=np.float64)
+        if not np.all(np.isfinite(t)) or np.any(t < 0):
+            raise FatigueInputError("t_s must be finite times >= 0 s")
+        loads, k, R, seg = self._prepare(schedule)
+        c_start = self.segment_start_capacity(schedule)  # P + (n+1,)
+        n = seg.duration_s.size
+        end_s = seg.start_s[-1] + seg.duration_s[-1]
+        idx = np.clip(np.searchsorted(seg.start_s, t, side="right") - 1, 0, n - 1)
+        after = t >= end_s
+        idx_all = np.where(after, n, idx)  # n means "rest after the schedule"
+        starts = np.append(seg.start_s, end_s)
+        dt_min = (t - starts[idx_all]) / SECONDS_PER_MINUTE
+        is_work = np.append(seg.is_work, False)[idx_all]
+        loads_ext = np.concatenate([loads, np.zeros(loads.shape[:-1] + (1,))], axis=-1)
+        c0 = c_start[..., idx_all]
+        f = loads_ext[..., idx_all]
+        expand = (slice(None),) * k.ndim + (None,) * t.ndim
+        kk, RR = k[expand], R[expand]
+        return np.where(is_work, work_capacity(c0, kk, f, dt_min), rest_capacity(c0, RR, dt_min))
+
+    def fatigue_index(self, schedule: Schedule, t_s: ArrayLike) -> FloatArray:
+        """Fatigue index ``1 - C`` at times ``t_s`` (s)."""
+        return fatigue_index(self.simulate(schedule, t_s))
+
+    def strength_reduction_end(self, schedule: Schedule) -> Any:
+        """Fatigue index at the end of the schedule (``1 - C(T)``), shape ``P``."""
+        return _scalar_or_array(1.0 - self.segment_start_capacity(schedule)[..., -1])
+
+    def endurance_s(self, schedule: Schedule) -> Any:
+        """Time (s) at which capacity first falls to the load during work, or ``math.inf``.
+
+        Per work segment starting at ``t0`` with capacity ``C0``: failure at ``t0`` if
+        ``C0 <= f``, else at ``t0 + ln(C0/f)/(k f)`` when that is within the segment.
+        """
+        loads, k, R, seg = self._prepare(schedule)
+        dur_min = seg.duration_s / SECONDS_PER_MINUTE
+        start_min = seg.start_s / SECONDS_PER_MINUTE
+        c = np.ones(k.shape)
+        out = np.full(k.shape, math.inf)
+        for j in range(dur_min.size):
+            if seg.is_work[j]:
+                f = loads[..., j]
+                rate = k * f
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    tau = np.where(c > f, np.log(c / f) / rate, 0.0)
+                hit = np.isinf(out) & (tau <= dur_min[j])
+                out = np.where(hit, start_min[j] + tau, out)
+                c = work_capacity(c, k, f, dur_min[j])
+            else:
+                c = rest_capacity(c, R, dur_min[j])
+        return _scalar_or_array(out * SECONDS_PER_MINUTE)
+
+    def completes(self, schedule: Schedule) -> Any:
+        """True where the worker holds every work segment to its end."""
+        e = np.asarray(self.endurance_s(schedule))
+        return bool(np.isinf(e)) if e.ndim == 0 else np.isinf(e)

@@ -1,0 +1,32 @@
+"""The parametric digital human: anthropometry, skeleton, Pinocchio model, IK, static dynamics.
+
+This package knows bodies. It never imports viser or :mod:`app`.
+"""
+
+from .anthropometry import Anthropometry as Anthropometry
+from .errors import DataTableError as DataTableError
+from .errors import FrameNotFoundError as FrameNotFoundError
+from .errors import HumanModelError as HumanModelError
+from .errors import InvalidAnthropometryError as InvalidAnthropometryError
+from .errors import InvalidLoadError as InvalidLoadError
+from .errors import InvalidPostureError as InvalidPostureError
+from .errors import InvalidTargetError as InvalidTargetError
+from .model import HumanModel as HumanModel
+from .model import SegmentBody as SegmentBody
+from .posture import Posture as Posture
+from .segments import BodyDimensions as BodyDimensions
+
+__all__ = [
+    "Anthropometry",
+    "BodyDimensions",
+    "DataTableError",
+    "FrameNotFoundError",
+    "HumanModel",
+    "HumanModelError",
+    "InvalidAnthropometryError",
+    "InvalidLoadError",
+    "InvalidPostureError",
+    "InvalidTargetError",
+    "Posture",
+    "SegmentBody",
+]

@@ -1,0 +1,104 @@
+"""IK tasks with pink's interface: ``compute_error`` and ``compute_jacobian``.
+
+A task's error is the residual ``e(q)`` (current minus target) and its Jacobian is
+``J = de/dv`` with ``v`` a tangent vector of the configuration space, so that
+``e(q (+) v) = e(q) + J v + O(|v|^2)``. The DLS step then solves ``J v = -e``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ..posture import Posture
+
+
+class FrameTask:
+    r"""Drive one frame to a world position and, optionally, a world orientation.
+
+    Error, stacked [position; orientation]:
+
+    .. math::
+        e_p = p(q) - p^*, \qquad e_R = \log_3\big(R(q) R^{*T}\big)
+
+    Jacobian: ``J_p`` is the linear part of the ``LOCAL_WORLD_ALIGNED`` frame Jacobian and
+    ``J_R = Jlog_3(E) E^T J_\omega`` with ``E = R(q) R^{*T}``, exact for the left-perturbed log.
+
+    Args:
+        frame_id: Pinocchio frame index.
+        position_m: Target world position, metres.
+        rotation: Optional target rotation matrix (world).
+        position_weight: Weight of the position rows (1 / m).
+        orientation_weight: Weight of the orientation rows (1 / rad).
+        name: Label used in results (the effector name).
+        exact_orientation_jacobian: Use the exact ``Jlog3`` factor; when False the orientation
+            rows use the angular Jacobian alone, which is exact to first order in the error and
+            is what the solver uses for tasks that only hold a frame in place.
+    """
+
+    def __init__(
+        self,
+        frame_id: int,
+        position_m: np.ndarray,
+        rotation: np.ndarray | None = None,
+        position_weight: float = 1.0,
+        orientation_weight: float = 1.0,
+        name: str = "",
+        exact_orientation_jacobian: bool = True,
+    ) -> None:
+        self.exact_orientation_jacobian = exact_orientation_jacobian
+        self.frame_id = frame_id
+        self.position_m = np.asarray(position_m, dtype=float)
+        self.rotation = None if rotation is None else np.asarray(rotation, dtype=float)
+        self.position_weight = float(position_weight)
+        self.orientation_weight = float(orientation_weight)
+        self.name = name
+
+    @property
+    def dim(self) -> int:
+        """Number of error rows: 3, or 6 with an orientation."""
+        return 3 if self.rotation is None else 6
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Per-row weights."""
+        w = [self.position_weight] * 3
+        if self.rotation is not None:
+            w += [self.orientation_weight] * 3
+        return np.array(w)
+
+    @classmethod
+    def hold(
+        cls, posture: Posture, frame_id: int, with_orientation: bool, name: str = ""
+    ) -> FrameTask:
+        """A task that keeps a frame where it is in ``posture`` (first-order orientation rows)."""
+        oMf = posture.frame_placement(frame_id)
+        rot = oMf.rotation.copy() if with_orientation else None
+        return cls(
+            frame_id, oMf.translation.copy(), rot, name=name, exact_orientation_jacobian=False
+        )
+
+    def compute_error(self, posture: Posture) -> np.ndarray:
+        """Residual ``e(q)``: metres for the position rows, radians for the orientation rows."""
+        oMf = posture.frame_placement(self.frame_id)
+        e_p = oMf.translation - self.position_m
+        if self.rotation is None:
+            return e_p
+        return np.concatenate([e_p, pin.log3(oMf.rotation @ self.rotation.T)])
+
+    def compute_jacobian(self, posture: Posture) -> np.ndarray:
+        """``de/dv``, shape ``(dim, nv)``."""
+        jac = posture.frame_jacobian(self.frame_id)
+        if self.rotation is None:
+            return jac[:3].copy()
+        if not self.exact_orientation_jacobian:
+            return jac.copy()
+        err_rot = posture.frame_placement(self.frame_id).rotation @ self.rotation.T
+        j_rot = pin.Jlog3(err_rot) @ err_rot.T @ jac[3:]
+        return np.vstack([jac[:3], j_rot])
+
+    def residual(self, posture: Posture) -> tuple[float, float]:
+        """(position error in m, orientation error in rad; 0 without an orientation target)."""
+        e = self.compute_error(posture)
+        rot = float(np.linalg.norm(e[3:])) if e.size == 6 else 0.0
+        return float(np.linalg.norm(e[:3])), rot
