@@ -1,0 +1,97 @@
+"""The ``workstation-designer`` command line.
+
+Subcommands:
+
+- ``serve`` (the default): the web app at http://127.0.0.1:8080;
+- ``cases [table1|table2|all] [--format text|json]``: the paper's two case studies.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+
+from human_model import Anthropometry, HumanModelError
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="workstation-designer",
+        description="Browser-based physical ergonomics: joint torques, strength and fatigue.",
+    )
+    sub = parser.add_subparsers(dest="command")
+    serve = sub.add_parser("serve", help="serve the web app (default)")
+    _serve_options(serve)
+    cases = sub.add_parser("cases", help="reproduce the paper's Table 1 and Table 2")
+    cases.add_argument("which", nargs="?", default="all", choices=["table1", "table2", "all"])
+    cases.add_argument("--format", default="text", choices=["text", "json"])
+    return parser
+
+
+def _serve_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--host", default="127.0.0.1", help="interface to bind (default: loopback only)"
+    )
+    parser.add_argument("--port", type=int, default=8080)
+    parser.add_argument("--sex", default="male", choices=["male", "female"])
+    parser.add_argument("--stature-m", type=float, default=1.75)
+    parser.add_argument("--mass-kg", type=float, default=75.0)
+
+
+def _serve(args: argparse.Namespace) -> int:
+    # viser and Pinocchio load only for serve, so `cases` starts fast
+    from app.web.posture_viewer import start_posture_viewer  # noqa: PLC0415
+    from app.web.security import warn_if_exposed  # noqa: PLC0415
+    from human_model import HumanModel  # noqa: PLC0415
+
+    try:
+        anthropometry = Anthropometry(sex=args.sex, stature_m=args.stature_m, mass_kg=args.mass_kg)
+    except ValueError as exc:
+        print(f"workstation-designer: invalid worker: {exc}", file=sys.stderr)
+        return 2
+    warn_if_exposed(args.host)
+    server, _viewer = start_posture_viewer(
+        HumanModel.from_anthropometry(anthropometry), args.host, args.port
+    )
+    print(
+        f"Workstation Designer at http://{args.host}:{server.get_port()} (Ctrl-C to stop)",
+        flush=True,
+    )
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.stop()
+    return 0
+
+
+def _cases(args: argparse.Namespace) -> int:
+    from fatigue.cases import render_cases  # noqa: PLC0415
+
+    sys.stdout.write(render_cases(args.which, args.format))
+    if args.format == "json":
+        sys.stdout.write("\n")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code (2 for invalid input)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0].startswith("-") and argv[0] not in ("-h", "--help"):
+        argv = ["serve", *argv]
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "cases":
+            return _cases(args)
+        return _serve(args)
+    except HumanModelError as exc:
+        print(f"workstation-designer: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

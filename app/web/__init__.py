@@ -1,0 +1,1 @@
+"""The viser web UI. The only subpackage of the project that imports viser."""

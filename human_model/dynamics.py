@@ -1,0 +1,257 @@
+r"""Static inverse dynamics: joint torques under gravity, held tools and hand forces.
+
+Torque convention: ``tau[dof]`` is the moment the muscles must produce about the DOF's axis,
+positive in the DOF's positive direction (see the README table), in N*m.
+
+With loads ``(f_e, m_e)`` exerted by effectors on the environment and a tool of mass ``m_t``:
+
+.. math::
+    \tau = g(q) + \sum_e J_e^T [f_e; m_e] + \sum_t J_t^T [0, 0, m_t g; 0] - \sum_{feet} J_k^T w_k
+
+computed by Pinocchio's RNEA at zero velocity and acceleration with the loads as external
+forces. ``support="pelvis"`` holds the pelvis fixed (no ground reaction; the six base rows are
+then the wrench the pelvis mount would supply). ``support="feet"`` (default) lets the ground
+carry the body: the foot wrenches ``w = [w_R; w_L]`` (force and moment at each sole point,
+world axes) must balance the base rows, ``A w = tau_0[:6]``, and the split between the feet
+is the weighted least-norm solution
+
+.. math::
+    w = W^{-1} A^T (A W^{-1} A^T)^{-1} \tau_0[:6], \qquad
+    W = \mathrm{diag}(1, 1, 1, 1/\ell^2, 1/\ell^2, 1/\ell^2)
+
+with ``ell = 1 cm``: foot moments are expensive against forces, so whatever a force
+difference between the feet can balance is balanced that way (the vertical load follows the
+lever rule between the two sole points) and the feet carry only the moments that forces
+cannot (for example a forward shift of the centre of pressure, along the line of both
+ankles). The leg torques are then those of a standing person.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import InvalidLoadError
+from .loads import HandLoad
+from .model import BASE_NV, FOOT_EFFECTORS, HumanModel
+from .support import convex_hull_2d, inside_convex
+
+__all__ = [
+    "FootReaction",
+    "HandLoad",
+    "JointTorques",
+    "StaticAnalysis",
+    "static_analysis",
+    "static_joint_torques",
+]
+
+MOMENT_LENGTH_M = 0.01
+"""``ell`` of the foot-wrench split: a moment of ``ell`` x force costs as much as the force."""
+LUMBAR_DOF = "waist_flexion"
+"""The low-back moment is the moment transmitted at this joint (the lumbar joint centre)."""
+Support = Literal["feet", "pelvis"]
+
+
+class JointTorques(Mapping[str, float]):
+    """DOF name to static torque, N*m, in model order; also a vector."""
+
+    def __init__(self, names: Sequence[str], vector_Nm: np.ndarray) -> None:
+        self.names = tuple(names)
+        self.vector_Nm = np.asarray(vector_Nm, dtype=float).copy()
+        self.vector_Nm.setflags(write=False)
+        self._index = {n: i for i, n in enumerate(self.names)}
+
+    def __getitem__(self, name: str) -> float:
+        return float(self.vector_Nm[self._index[name]])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.names)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def __repr__(self) -> str:
+        return f"JointTorques({dict(self)})"
+
+
+@dataclass(frozen=True)
+class FootReaction:
+    """Ground wrench on one foot, world axes."""
+
+    name: str
+    """Effector name of the foot."""
+    point_m: np.ndarray
+    """Sole point the wrench is given at, metres."""
+    force_N: np.ndarray
+    """Force of the ground on the foot, newtons."""
+    moment_Nm: np.ndarray
+    """Moment of the ground on the foot about ``point_m``, newton-metres."""
+
+
+@dataclass(frozen=True)
+class StaticAnalysis:
+    """Everything the static model says about one posture and its loads."""
+
+    torques: JointTorques
+    """Static torque per DOF, N*m."""
+    support: str
+    """``"feet"`` or ``"pelvis"``."""
+    com_m: np.ndarray
+    """Whole-body centre of mass (tools excluded), world, metres."""
+    support_polygon_m: np.ndarray
+    """Convex hull of the soles on the floor, counter-clockwise (x, y), metres."""
+    com_inside_support: bool
+    """Whether the centre of mass projects inside the support polygon (static balance)."""
+    cop_m: np.ndarray | None
+    """Centre of pressure of the ground reaction on the floor (x, y); None with a fixed pelvis."""
+    cop_inside_support: bool | None
+    """Whether the centre of pressure (which includes hand forces) lies inside the polygon."""
+    foot_reactions: tuple[FootReaction, ...]
+    """Ground wrench per foot (empty with a fixed pelvis)."""
+    feet_push_only: bool
+    """Whether every foot's vertical reaction is >= 0 (no foot would have to pull the floor)."""
+    base_wrench: np.ndarray
+    """Generalized force left on the six pelvis coordinates (zero when the feet carry the body)."""
+    low_back_point_m: np.ndarray
+    """Lumbar joint centre, world, metres."""
+    low_back_moment_Nm: np.ndarray
+    """Moment the lower body must supply at the lumbar joint to hold the upper body, world axes
+    (a forward-bent trunk needs an extensor moment: negative about +y)."""
+
+    @property
+    def inside_support(self) -> bool:
+        """Balance verdict: the centre of mass projects inside the support polygon."""
+        return self.com_inside_support
+
+
+def _add_world_force(
+    model: pin.Model,
+    data: pin.Data,
+    fext: list,
+    joint: int,
+    point: np.ndarray,
+    f: np.ndarray,
+    m: np.ndarray,
+) -> None:
+    """Add force ``f`` at world ``point`` plus a couple ``m`` to joint ``joint``'s body."""
+    world = pin.Force(f, m + np.cross(point, f))
+    fext[joint] = fext[joint] + data.oMi[joint].actInv(world)
+
+
+def static_analysis(
+    human: HumanModel,
+    q: np.ndarray,
+    loads: Sequence[HandLoad] = (),
+    support: Support = "feet",
+    data: pin.Data | None = None,
+) -> StaticAnalysis:
+    """Static torques, ground reactions, balance and low-back moment for a posture.
+
+    Args:
+        human: The model.
+        q: Configuration, size ``nq``.
+        loads: Loads at effectors (tool weight, forces, moments).
+        support: ``"feet"`` (ground reaction on both feet) or ``"pelvis"`` (fixed pelvis).
+        data: The calling thread's ``pinocchio.Data`` (its own by default).
+
+    Raises:
+        InvalidLoadError: A load names an unknown effector, or ``support`` is unknown.
+        InvalidPostureError: ``q`` is malformed.
+    """
+    if support not in ("feet", "pelvis"):
+        raise InvalidLoadError(f"support must be 'feet' or 'pelvis', got {support!r}")
+    model = human.model
+    data = data if data is not None else human.thread_data()
+    q = human.check_q(q)
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    gravity = float(-model.gravity.linear[2])
+    fext = [pin.Force.Zero() for _ in range(model.njoints)]
+    for load in loads:
+        if load.effector not in human.effector_names:
+            raise InvalidLoadError(
+                f"load on unknown effector {load.effector!r}; valid: {', '.join(human.effector_names)}"
+            )
+        fid = human.frame_id(load.effector)
+        joint = model.frames[fid].parentJoint
+        grip = data.oMf[fid]
+        _add_world_force(model, data, fext, joint, grip.translation, -load.force, -load.moment)
+        if load.mass_kg > 0.0:
+            tool_com = grip.act(load.com_offset)
+            weight = np.array([0.0, 0.0, -load.mass_kg * gravity])
+            _add_world_force(model, data, fext, joint, tool_com, weight, np.zeros(3))
+    tau = np.array(pin.rnea(model, data, q, np.zeros(model.nv), np.zeros(model.nv), fext))
+    lumbar = human.joint_id(LUMBAR_DOF)
+    low_back_moment = data.oMi[lumbar].rotation @ np.array(data.f[lumbar].angular)
+    low_back_point = data.oMi[lumbar].translation.copy()
+
+    corners = np.vstack(
+        [
+            np.array(
+                [data.oMi[human.joint_id(ankle)].act(c) for c in human.foot_corners_local[foot]]
+            )
+            for foot, ankle in zip(
+                FOOT_EFFECTORS, ("r_ankle_dorsiflexion", "l_ankle_dorsiflexion"), strict=True
+            )
+        ]
+    )
+    polygon = convex_hull_2d(corners)
+    com = np.array(pin.centerOfMass(model, data, q, False))
+    reactions: list[FootReaction] = []
+    cop = None
+    cop_inside = None
+    if support == "feet":
+        jacs = [
+            pin.getFrameJacobian(
+                model, data, human.frame_id(f), pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            )
+            for f in FOOT_EFFECTORS
+        ]
+        a = np.hstack([j[:, :BASE_NV].T for j in jacs])  # 6 x 12
+        w_inv = np.tile([1.0, 1.0, 1.0] + [MOMENT_LENGTH_M**2] * 3, 2)
+        wrench = w_inv * (a.T @ np.linalg.solve((a * w_inv) @ a.T, tau[:BASE_NV]))
+        for k, (foot, jac) in enumerate(zip(FOOT_EFFECTORS, jacs, strict=True)):
+            w_k = wrench[6 * k : 6 * k + 6]
+            tau -= jac.T @ w_k
+            reactions.append(
+                FootReaction(
+                    foot,
+                    data.oMf[human.frame_id(foot)].translation.copy(),
+                    w_k[:3].copy(),
+                    w_k[3:].copy(),
+                )
+            )
+        force = sum((r.force_N for r in reactions), np.zeros(3))
+        moment = sum((np.cross(r.point_m, r.force_N) + r.moment_Nm for r in reactions), np.zeros(3))
+        if force[2] > 1e-9:
+            cop = np.array([-moment[1] / force[2], moment[0] / force[2]])
+            cop_inside = inside_convex(polygon, cop)
+    return StaticAnalysis(
+        torques=JointTorques(human.dof_names, tau[BASE_NV:]),
+        support=support,
+        com_m=com,
+        support_polygon_m=polygon,
+        com_inside_support=inside_convex(polygon, com),
+        cop_m=cop,
+        cop_inside_support=cop_inside,
+        foot_reactions=tuple(reactions),
+        feet_push_only=all(r.force_N[2] >= 0.0 for r in reactions),
+        base_wrench=tau[:BASE_NV].copy(),
+        low_back_point_m=low_back_point,
+        low_back_moment_Nm=low_back_moment,
+    )
+
+
+def static_joint_torques(
+    human: HumanModel,
+    q: np.ndarray,
+    loads: Sequence[HandLoad] = (),
+    support: Support = "feet",
+    data: pin.Data | None = None,
+) -> JointTorques:
+    """Static torque per DOF (N*m) for a posture and its loads; see :func:`static_analysis`."""
+    return static_analysis(human, q, loads, support, data).torques

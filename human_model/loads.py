@@ -1,0 +1,70 @@
+"""Loads on the hands: a held tool and a force or moment exerted at an effector."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InvalidLoadError
+
+MAX_TOOL_MASS_KG = 100.0
+"""Largest tool mass accepted, kilograms."""
+MAX_FORCE_N = 5000.0
+"""Largest force magnitude accepted per load, newtons."""
+MAX_MOMENT_NM = 1000.0
+"""Largest moment magnitude accepted per load, newton-metres."""
+
+
+def _vec3(value: object, what: str, limit: float) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise InvalidLoadError(f"{what} must be 3 numbers, got {value!r}") from exc
+    if arr.size != 3 or not np.all(np.isfinite(arr)):
+        raise InvalidLoadError(f"{what} must be 3 finite numbers, got {value!r}")
+    if float(np.linalg.norm(arr)) > limit:
+        raise InvalidLoadError(f"{what} magnitude {np.linalg.norm(arr):.4g} exceeds {limit:g}")
+    return arr
+
+
+@dataclass(frozen=True)
+class HandLoad:
+    """What the environment asks of one effector.
+
+    Sign convention: ``force_N`` and ``moment_Nm`` are what the effector exerts on the
+    environment, in world axes. Pushing a drill forward into a panel ahead with 49 N is
+    ``force_N=(49, 0, 0)``. A held tool of ``mass_kg`` adds the upward force ``m g`` the hand
+    exerts to hold it, applied at the tool's centre of mass.
+
+    Args:
+        effector: Effector name, e.g. ``"right_hand"``.
+        mass_kg: Mass of the held tool, 0 to 100 kg.
+        com_offset_m: Tool centre of mass relative to the grip, in the effector frame, metres.
+        force_N: Force the effector exerts, world axes, newtons.
+        moment_Nm: Moment the effector exerts, world axes, newton-metres.
+
+    Raises:
+        InvalidLoadError: A value is not finite or out of range.
+    """
+
+    effector: str
+    mass_kg: float = 0.0
+    com_offset_m: tuple[float, float, float] | np.ndarray = (0.0, 0.0, 0.0)
+    force_N: tuple[float, float, float] | np.ndarray = (0.0, 0.0, 0.0)
+    moment_Nm: tuple[float, float, float] | np.ndarray = (0.0, 0.0, 0.0)
+    com_offset: np.ndarray = field(init=False, repr=False, compare=False)
+    force: np.ndarray = field(init=False, repr=False, compare=False)
+    moment: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.mass_kg, int | float) or not math.isfinite(self.mass_kg):
+            raise InvalidLoadError(f"tool mass_kg must be a finite number, got {self.mass_kg!r}")
+        if not 0.0 <= self.mass_kg <= MAX_TOOL_MASS_KG:
+            raise InvalidLoadError(
+                f"tool mass_kg must be from 0 to {MAX_TOOL_MASS_KG:g} kg, got {self.mass_kg}"
+            )
+        object.__setattr__(self, "com_offset", _vec3(self.com_offset_m, "tool com_offset_m", 2.0))
+        object.__setattr__(self, "force", _vec3(self.force_N, "force_N", MAX_FORCE_N))
+        object.__setattr__(self, "moment", _vec3(self.moment_Nm, "moment_Nm", MAX_MOMENT_NM))
