@@ -3,7 +3,10 @@
 Subcommands:
 
 - ``serve`` (the default): the web app at http://127.0.0.1:8080;
+- ``analyze SCENARIO.json [--format json|csv|text] [--out DIR]``: assess a scenario;
 - ``cases [table1|table2|all] [--format text|json]``: the paper's two case studies.
+
+Invalid input exits with code 2 and a message naming the problem, never a traceback.
 """
 
 from __future__ import annotations
@@ -24,6 +27,13 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command")
     serve = sub.add_parser("serve", help="serve the web app (default)")
     _serve_options(serve)
+    analyze = sub.add_parser("analyze", help="assess a scenario file")
+    analyze.add_argument("scenario", help="scenario JSON file")
+    analyze.add_argument("--format", default="text", choices=["json", "csv", "text"])
+    analyze.add_argument("--out", help="folder to write assessment.json and the CSV tables to")
+    analyze.add_argument(
+        "--no-population", action="store_true", help="skip the population analysis"
+    )
     cases = sub.add_parser("cases", help="reproduce the paper's Table 1 and Table 2")
     cases.add_argument("which", nargs="?", default="all", choices=["table1", "table2", "all"])
     cases.add_argument("--format", default="text", choices=["text", "json"])
@@ -69,6 +79,31 @@ def _serve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _analyze(args: argparse.Namespace) -> int:
+    from pathlib import Path  # noqa: PLC0415
+
+    from app import export  # noqa: PLC0415
+    from app.pipeline import AssessOptions, assess  # noqa: PLC0415
+    from app.scenario import ScenarioError, load_scenario  # noqa: PLC0415
+
+    try:
+        loaded = load_scenario(args.scenario)
+    except ScenarioError as exc:
+        print(f"workstation-designer: invalid scenario:\n{exc}", file=sys.stderr)
+        return 2
+    assessment = assess(loaded.scenario, AssessOptions(population=not args.no_population))
+    if args.out:
+        for path in export.write_bundle(assessment, Path(args.out)):
+            print(f"wrote {path}", file=sys.stderr)
+    if args.format == "json":
+        sys.stdout.write(export.to_json_text(assessment))
+    elif args.format == "csv":
+        sys.stdout.write(export.dofs_csv(assessment))
+    else:
+        sys.stdout.write(export.to_text(assessment))
+    return 0
+
+
 def _cases(args: argparse.Namespace) -> int:
     from fatigue.cases import render_cases  # noqa: PLC0415
 
@@ -87,6 +122,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "cases":
             return _cases(args)
+        if args.command == "analyze":
+            return _analyze(args)
         return _serve(args)
     except HumanModelError as exc:
         print(f"workstation-designer: {exc}", file=sys.stderr)

@@ -192,25 +192,49 @@ class ThreeCompartmentModel:
 
     @staticmethod
     def _states_at(run: ThreeCompartmentRun, t: FloatArray) -> FloatArray:
-        """States (M_R, M_A, M_F) at times ``t`` (1-D), shape ``t.shape + (3,)``."""
-        out = np.empty(t.shape + (3,))
+        """States (M_R, M_A, M_F) at times ``t`` (1-D), shape ``t.shape + (3,)``.
+
+        Times inside one piece share its matrix; their exponentials are evaluated in one
+        batched ``expm`` call.
+        """
+        out = np.full(t.shape + (3,), np.nan)  # after the schedule: filled by the caller
         ends = np.array([p.t1_s for p in run.pieces])
-        end_all = ends[-1]
-        for i, ti in enumerate(t):
-            if ti >= end_all:
-                out[i] = np.nan  # filled by caller (rest after the schedule)
-                continue
-            j = int(np.searchsorted(ends, ti, side="right"))
-            j = min(j, len(run.pieces) - 1)
-            p = run.pieces[j]
-            out[i] = (expm(p.system * (ti - p.t0_s)) @ p.x0)[:3]
+        inside = t < ends[-1]
+        piece_of = np.minimum(np.searchsorted(ends, t, side="right"), len(run.pieces) - 1)
+        for j in np.unique(piece_of[inside]):
+            p = run.pieces[int(j)]
+            idx = np.nonzero(inside & (piece_of == j))[0]
+            tau = t[idx] - p.t0_s
+            steps = np.diff(tau)
+            if idx.size > 3 and np.allclose(steps, steps[0], rtol=1e-9, atol=1e-12):
+                # evenly spaced samples: x_{k+1} = expm(A h) x_k, two exponentials per piece
+                x = expm(p.system * tau[0]) @ p.x0
+                step = expm(p.system * steps[0])
+                for k, i in enumerate(idx):
+                    if k:
+                        x = step @ x
+                    out[i] = x[:3]
+            else:
+                props = expm(p.system[None, :, :] * tau[:, None, None])
+                out[idx] = (props @ p.x0)[:, :3]
         return out
+
+    def simulate_with_endurance(self, schedule: Schedule, t_s: ArrayLike) -> tuple[FloatArray, Any]:
+        """``(simulate(schedule, t_s), endurance_s(schedule))`` from one integration."""
+        states, runs_shape, runs = self._states_and_runs(schedule, t_s)
+        e = np.array([r.endurance_s for r in runs]).reshape(runs_shape)
+        return 1.0 - states[..., 2], (float(e) if e.ndim == 0 else e)
 
     def states(self, schedule: Schedule, t_s: ArrayLike) -> FloatArray:
         """Compartments (M_R, M_A, M_F) at ``t_s``; shape ``P + shape(t_s) + (3,)``.
 
         After the schedule ends the worker rests (TL = 0, recovery ``R r``).
         """
+        return self._states_and_runs(schedule, t_s)[0]
+
+    def _states_and_runs(
+        self, schedule: Schedule, t_s: ArrayLike
+    ) -> tuple[FloatArray, tuple[int, ...], list[ThreeCompartmentRun]]:
         t = np.asarray(t_s, dtype=np.float64)
         if not np.all(np.isfinite(t)) or np.any(t < 0):
             raise FatigueInputError("t_s must be finite times >= 0 s")
@@ -219,15 +243,15 @@ class ThreeCompartmentModel:
         rest_sys = _system(self.F_per_s, self.R_per_s * self.r, self.L_per_s, 0.0, False)
         total = schedule.total_duration_s
         out = np.empty((len(runs), flat_t.size, 3))
+        late = flat_t >= total
         for i, run in enumerate(runs):
             s = self._states_at(run, flat_t)
-            late = flat_t >= total
             if np.any(late):
                 x_end = np.append(run.end_state, 1.0)
-                for q in np.nonzero(late)[0]:
-                    s[q] = (expm(rest_sys * (flat_t[q] - total)) @ x_end)[:3]
+                props = expm(rest_sys[None, :, :] * (flat_t[late] - total)[:, None, None])
+                s[late] = (props @ x_end)[:, :3]
             out[i] = s
-        return out.reshape(shape + t.shape + (3,))
+        return out.reshape(shape + t.shape + (3,)), shape, runs
 
     def simulate(self, schedule: Schedule, t_s: ArrayLike) -> FloatArray:
         """Capacity ``M_R + M_A = 1 - M_F`` at ``t_s``; shape ``P + shape(t_s)``."""

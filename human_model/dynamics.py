@@ -11,19 +11,21 @@ With loads ``(f_e, m_e)`` exerted by effectors on the environment and a tool of 
 computed by Pinocchio's RNEA at zero velocity and acceleration with the loads as external
 forces. ``support="pelvis"`` holds the pelvis fixed (no ground reaction; the six base rows are
 then the wrench the pelvis mount would supply). ``support="feet"`` (default) lets the ground
-carry the body: the foot wrenches ``w = [w_R; w_L]`` (force and moment at each sole point,
-world axes) must balance the base rows, ``A w = tau_0[:6]``, and the split between the feet
-is the weighted least-norm solution
+carry the body: the six base rows give the total ground wrench ``(F, M)`` (world axes, about
+the origin on the floor), and it is shared between the two sole points ``p_R, p_L`` as a
+standing person shares it:
 
-.. math::
-    w = W^{-1} A^T (A W^{-1} A^T)^{-1} \tau_0[:6], \qquad
-    W = \mathrm{diag}(1, 1, 1, 1/\ell^2, 1/\ell^2, 1/\ell^2)
+1. vertical load by the lever rule: the centre of pressure ``c = (-M_y, M_x) / F_z`` is
+   projected on the segment ``p_L p_R``; ``s = (c - p_L).(p_R - p_L) / |p_R - p_L|^2`` clipped to
+   [0, 1] gives ``f_z,R = s F_z`` and ``f_z,L = (1 - s) F_z``;
+2. what the vertical forces cannot balance (the centre of pressure off that segment) is
+   carried by foot moments about x and y, split in proportion to each foot's vertical load;
+3. horizontal forces in proportion to the vertical loads (as friction would share them);
+4. the remaining moment about the vertical (yaw) as free moments, in proportion to the
+   vertical loads.
 
-with ``ell = 1 cm``: foot moments are expensive against forces, so whatever a force
-difference between the feet can balance is balanced that way (the vertical load follows the
-lever rule between the two sole points) and the feet carry only the moments that forces
-cannot (for example a forward shift of the centre of pressure, along the line of both
-ankles). The leg torques are then those of a standing person.
+The sum of the foot wrenches is exactly ``(F, M)``, so the six base rows vanish and the leg
+torques are those of a standing person, not a hanging one.
 """
 
 from __future__ import annotations
@@ -121,6 +123,10 @@ class StaticAnalysis:
     low_back_moment_Nm: np.ndarray
     """Moment the lower body must supply at the lumbar joint to hold the upper body, world axes
     (a forward-bent trunk needs an extensor moment: negative about +y)."""
+    low_back_force_N: np.ndarray
+    """Force the lower body must supply at the lumbar joint to hold the upper body, world axes."""
+    trunk_axis: np.ndarray
+    """Unit vector along the lumbar trunk segment (upward in the neutral posture), world axes."""
 
     @property
     def inside_support(self) -> bool:
@@ -140,6 +146,29 @@ def _add_world_force(
     """Add force ``f`` at world ``point`` plus a couple ``m`` to joint ``joint``'s body."""
     world = pin.Force(f, m + np.cross(point, f))
     fext[joint] = fext[joint] + data.oMi[joint].actInv(world)
+
+
+def _foot_reactions(human: HumanModel, data: pin.Data, base_rows: np.ndarray) -> list[FootReaction]:
+    """Share the ground wrench between the feet (lever rule, friction and free moments ~ load)."""
+    total = data.oMi[1].act(pin.Force(base_rows[:3], base_rows[3:]))  # world axes, about the origin
+    force, moment = np.array(total.linear), np.array(total.angular)
+    points = [data.oMf[human.frame_id(f)].translation.copy() for f in FOOT_EFFECTORS]
+    p_r, p_l = points
+    fz = force[2]
+    if fz > 1e-9:
+        cop = np.array([-moment[1] / fz, moment[0] / fz])
+        line = p_r[:2] - p_l[:2]
+        s = float(np.clip((cop - p_l[:2]) @ line / max(float(line @ line), 1e-12), 0.0, 1.0))
+    else:  # nothing to stand on: share evenly
+        s = 0.5
+    shares = (s, 1.0 - s)
+    forces = [np.array([share * force[0], share * force[1], share * fz]) for share in shares]
+    # what the forces leave of the moment is carried by the feet, in proportion to their load
+    rest = moment - sum((np.cross(p, f) for p, f in zip(points, forces, strict=True)), np.zeros(3))
+    return [
+        FootReaction(name, p, f, share * rest)
+        for name, p, f, share in zip(FOOT_EFFECTORS, points, forces, shares, strict=True)
+    ]
 
 
 def static_analysis(
@@ -187,7 +216,9 @@ def static_analysis(
     tau = np.array(pin.rnea(model, data, q, np.zeros(model.nv), np.zeros(model.nv), fext))
     lumbar = human.joint_id(LUMBAR_DOF)
     low_back_moment = data.oMi[lumbar].rotation @ np.array(data.f[lumbar].angular)
+    low_back_force = data.oMi[lumbar].rotation @ np.array(data.f[lumbar].linear)
     low_back_point = data.oMi[lumbar].translation.copy()
+    trunk_axis = data.oMf[human.frame_id("mid_trunk")].rotation[:, 2].copy()
 
     corners = np.vstack(
         [
@@ -205,26 +236,12 @@ def static_analysis(
     cop = None
     cop_inside = None
     if support == "feet":
-        jacs = [
-            pin.getFrameJacobian(
-                model, data, human.frame_id(f), pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        reactions = _foot_reactions(human, data, tau[:BASE_NV])
+        for reaction in reactions:
+            jac = pin.getFrameJacobian(
+                model, data, human.frame_id(reaction.name), pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
             )
-            for f in FOOT_EFFECTORS
-        ]
-        a = np.hstack([j[:, :BASE_NV].T for j in jacs])  # 6 x 12
-        w_inv = np.tile([1.0, 1.0, 1.0] + [MOMENT_LENGTH_M**2] * 3, 2)
-        wrench = w_inv * (a.T @ np.linalg.solve((a * w_inv) @ a.T, tau[:BASE_NV]))
-        for k, (foot, jac) in enumerate(zip(FOOT_EFFECTORS, jacs, strict=True)):
-            w_k = wrench[6 * k : 6 * k + 6]
-            tau -= jac.T @ w_k
-            reactions.append(
-                FootReaction(
-                    foot,
-                    data.oMf[human.frame_id(foot)].translation.copy(),
-                    w_k[:3].copy(),
-                    w_k[3:].copy(),
-                )
-            )
+            tau -= jac.T @ np.concatenate([reaction.force_N, reaction.moment_Nm])
         force = sum((r.force_N for r in reactions), np.zeros(3))
         moment = sum((np.cross(r.point_m, r.force_N) + r.moment_Nm for r in reactions), np.zeros(3))
         if force[2] > 1e-9:
@@ -243,6 +260,8 @@ def static_analysis(
         base_wrench=tau[:BASE_NV].copy(),
         low_back_point_m=low_back_point,
         low_back_moment_Nm=low_back_moment,
+        low_back_force_N=low_back_force,
+        trunk_axis=trunk_axis,
     )
 
 

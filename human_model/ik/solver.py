@@ -5,7 +5,8 @@ Three priority levels are solved in turn, each in the null space of the ones abo
 
 1. support: feet without a target keep their placement (position and orientation);
 2. targets: the effectors the user placed;
-3. holds: other effectors without a target (the free hand, the head) keep their position;
+3. holds: other effectors without a target (the free hand, the head) keep their position,
+   and the centre of mass is pulled over a balance point when one is given;
 
 and in what is left, a pull toward a comfortable neutral posture ``k_p (q_rest - q)`` acts.
 Projected into the null spaces, the holds and the pull never disturb the feet or the targets.
@@ -39,7 +40,7 @@ from ..errors import InvalidTargetError
 from ..model import BASE_NQ, BASE_NV, FOOT_EFFECTORS, HumanModel
 from ..posture import Posture
 from .targets import IKTarget
-from .tasks import FrameTask
+from .tasks import ComTask, FrameTask
 
 
 @dataclass(frozen=True)
@@ -65,7 +66,9 @@ class IKOptions:
     max_secondary_step: float = 0.03
     """Largest change of any coordinate the secondary (null-space) gradient may ask for."""
     hold_untargeted: bool = True
-    """Keep effectors without a target in place (feet: placement; others: position)."""
+    """Keep the feet without a target in place (position and orientation)."""
+    hold_hands_and_head: bool = True
+    """Also keep the hands and head without a target at their position (third priority)."""
     stall_iterations: int = 10
     """Stop when the target cost fell by less than 0.1 % over this many iterations."""
     joint_weights: tuple[tuple[str, float], ...] = (
@@ -156,7 +159,7 @@ def _build_levels(
             )
         elif hold and name in FOOT_EFFECTORS:
             support.append(FrameTask.hold(posture, fid, True, name))
-        elif hold:
+        elif hold and opts.hold_hands_and_head:
             held.append(FrameTask.hold(posture, fid, False, name))
     return support, aimed, held
 
@@ -182,6 +185,7 @@ class _Stack:
                 blocks.append(tol[1] ** 2)
         self.inv_tol_sq = 1.0 / np.array(blocks)
         self._jac = np.empty((self.rows, nv))
+        self.row_scale: np.ndarray = np.ones((self.rows, nv))  # sqrt(w_row) * scale_col
         self._err = np.empty(self.rows)
 
     def error(self, posture: Posture) -> np.ndarray:
@@ -236,30 +240,28 @@ def _prioritized_step(
     """
     v = v_fixed.copy()  # scaled coordinates: v_true = scale * v
     v_primary = v
-    mask = free.astype(float)
+    mask = None if free.all() else free.astype(float)
     done: list[tuple[np.ndarray, np.ndarray]] = []  # (projected Jacobian, Cholesky factor)
-
-    def project(a: np.ndarray) -> np.ndarray:
-        for jt, chol in done:
-            a = a - dpotrs(chol, jt @ a.T)[0].T @ jt
-        return a
-
     for k, (jac, err) in enumerate(levels):
         if k == n_primary:
             v_primary = v.copy()
-        jt = project(jac * mask)
+        jt = jac if mask is None else jac * mask
+        for jp, chol in done:
+            jt = jt - dpotrs(chol, jp @ jt.T)[0].T @ jp
         gram = jt @ jt.T
         gram.flat[:: gram.shape[0] + 1] += opts.damping_min + opts.damping_error_gain * float(
             err @ err
         )
-        chol, info = dpotrf(gram, lower=0, clean=1)
+        chol, info = dpotrf(gram, lower=0, clean=0)
         if info != 0:  # cannot happen with a positive damping; keep the step so far
             break
         v = v + jt.T @ dpotrs(chol, -err - jac @ v)[0]
         done.append((jt, chol))
     if len(levels) == n_primary:
         v_primary = v.copy()
-    z = project((secondary * mask)[None, :])[0]
+    z = secondary if mask is None else secondary * mask
+    for jp, chol in done:
+        z = z - jp.T @ dpotrs(chol, jp @ z)[0]
     return v_primary, v + z
 
 
@@ -270,6 +272,7 @@ def solve_ik(
     options: IKOptions | None = None,
     *,
     q_rest: np.ndarray | None = None,
+    com_target_xy: np.ndarray | tuple[float, float] | None = None,
     data: pin.Data | None = None,
 ) -> IKResult:
     """Move effectors to their targets, starting from (warm-starting at) ``q_init``.
@@ -280,6 +283,8 @@ def solve_ik(
         targets: Effector name to :class:`IKTarget` (or a bare world position in metres).
         options: Solver settings.
         q_rest: Posture the null-space pull aims at; the model's neutral posture by default.
+        com_target_xy: Optional floor point (x, y) for the centre of mass, solved at the third
+            priority with the holds (see :func:`human_model.balance.balanced_com_xy`).
         data: The calling thread's ``pinocchio.Data``; a fresh one when omitted.
 
     Returns:
@@ -302,12 +307,24 @@ def solve_ik(
     q_rest = human.q_neutral() if q_rest is None else human.check_q(q_rest)
     posture = Posture(human, q, data if data is not None else human.thread_data())
     support, aimed, held = _build_levels(human, posture, parsed, opts)
+    third: list = list(held)
+    if com_target_xy is not None:
+        com_xy = np.asarray(com_target_xy, dtype=float).reshape(-1)
+        if com_xy.size != 2 or not np.all(np.isfinite(com_xy)):
+            raise InvalidTargetError(
+                f"com_target_xy must be 2 finite numbers, got {com_target_xy!r}"
+            )
+        third.append(ComTask(com_xy))
     nv = model.nv
     tol = (opts.position_tolerance_m, opts.orientation_tolerance_rad)
     ranked = [_Stack(level, nv, tol) for level in (support, aimed) if level]
-    hold_stack = _Stack(held, nv, tol) if held else None
+    hold_stack = _Stack(third, nv, tol) if third else None
     lo, hi = human.lower_limits_rad, human.upper_limits_rad
     scale = _step_scale(human, opts.joint_weights)
+    for stack in ranked:
+        stack.row_scale = stack.sqrt_w[:, None] * scale[None, :]
+    if hold_stack is not None:
+        hold_stack.row_scale = opts.hold_gain * np.broadcast_to(scale, hold_stack._jac.shape)
     polish_sq = opts.polish_factor**2
 
     def evaluate() -> tuple[list[np.ndarray], bool, bool, float]:
@@ -324,7 +341,7 @@ def solve_ik(
     while not converged and iterations < opts.max_iterations:
         iterations += 1
         levels = [
-            (stack.sqrt_w[:, None] * stack.jacobian(posture) * scale, stack.sqrt_w * err)
+            (stack.row_scale * stack.jacobian(posture), stack.sqrt_w * err)
             for stack, err in zip(ranked, errors, strict=True)
         ]
         secondary = np.zeros(nv)
@@ -332,7 +349,7 @@ def solve_ik(
             if hold_stack is not None:
                 levels.append(
                     (
-                        opts.hold_gain * hold_stack.jacobian(posture) * scale,
+                        hold_stack.row_scale * hold_stack.jacobian(posture),
                         opts.hold_gain * hold_stack.error(posture),
                     )
                 )
@@ -383,7 +400,7 @@ def solve_ik(
     if not converged and cost > best_cost:
         posture.update(best_q)
     residuals = {}
-    for role, level in (("support", support), ("target", aimed), ("hold", held)):
+    for role, level in (("support", support), ("target", aimed), ("hold", third)):
         for task in level:
             pos, rot = task.residual(posture)
             residuals[task.name] = TaskResidual(pos, rot, role)

@@ -102,3 +102,38 @@ class FrameTask:
         e = self.compute_error(posture)
         rot = float(np.linalg.norm(e[3:])) if e.size == 6 else 0.0
         return float(np.linalg.norm(e[:3])), rot
+
+
+class ComTask:
+    r"""Keep the whole-body centre of mass above a floor point (balance).
+
+    .. math::
+        e = c_{xy}(q) - c^*_{xy}, \qquad J = J_{com}[0{:}2]
+
+    Args:
+        target_xy: Floor point the centre of mass should project to, metres.
+        weight: Weight of both rows (1 / m).
+    """
+
+    name = "com"
+
+    def __init__(self, target_xy: np.ndarray, weight: float = 1.0) -> None:
+        self.target_xy = np.asarray(target_xy, dtype=float).reshape(2)
+        self.weight = float(weight)
+        self.dim = 2
+        self.weights = np.full(2, self.weight)
+
+    def compute_error(self, posture: Posture) -> np.ndarray:
+        """``com_xy - target_xy``, metres."""
+        com = pin.centerOfMass(posture.model, posture.data, posture.q, False)
+        return np.asarray(com)[:2] - self.target_xy
+
+    def compute_jacobian(self, posture: Posture) -> np.ndarray:
+        """``d com_xy / dv``, shape ``(2, nv)``."""
+        return np.asarray(pin.jacobianCenterOfMass(posture.model, posture.data, posture.q, False))[
+            :2
+        ].copy()
+
+    def residual(self, posture: Posture) -> tuple[float, float]:
+        """(horizontal distance of the centre of mass from its target, 0)."""
+        return float(np.linalg.norm(self.compute_error(posture))), 0.0

@@ -1,0 +1,167 @@
+"""Assessment exports: stable JSON, CSV tables and a plain-text summary."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from pathlib import Path
+
+from app.pipeline.results import Assessment
+from app.scenario.io import write_atomic
+
+DOF_COLUMNS = (
+    "name",
+    "group",
+    "torque_Nm",
+    "direction",
+    "strength_mean_Nm",
+    "strength_sd_Nm",
+    "worker_strength_Nm",
+    "relative_load",
+    "percent_capable",
+    "strength_confidence",
+    "strength_source",
+)
+
+
+def to_json_text(assessment: Assessment) -> str:
+    """The assessment as JSON text (keys documented in docs/assessment.md)."""
+    return json.dumps(assessment.to_json(), indent=2, allow_nan=False) + "\n"
+
+
+def _csv(rows: list[dict], columns: tuple[str, ...] | list[str]) -> str:
+    buf = io.StringIO()
+    writer = csv.DictWriter(
+        buf, fieldnames=list(columns), lineterminator="\n", extrasaction="ignore"
+    )
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: ("" if v is None else v) for k, v in row.items()})
+    return buf.getvalue()
+
+
+def dofs_csv(assessment: Assessment) -> str:
+    """One row per DOF: torque, strength, % of strength, % capable, provenance."""
+    return _csv([d.to_json() for d in assessment.dofs], DOF_COLUMNS)
+
+
+def joints_csv(assessment: Assessment) -> str:
+    """One row per critical joint: endurance and end fatigue index from both models."""
+    rows = []
+    for j in assessment.joints:
+        rows.append(
+            {
+                "joint": j.joint,
+                "dof": j.dof,
+                "relative_load": j.to_json()["relative_load"],
+                "ma_endurance_s": j.ma.to_json()["endurance_s"],
+                "ma_fatigue_index_end": j.ma.to_json()["fatigue_index_end"],
+                "3cc_endurance_s": j.three_compartment.to_json()["endurance_s"],
+                "3cc_fatigue_index_end": j.three_compartment.to_json()["fatigue_index_end"],
+            }
+        )
+    cols = [
+        "joint",
+        "dof",
+        "relative_load",
+        "ma_endurance_s",
+        "ma_fatigue_index_end",
+        "3cc_endurance_s",
+        "3cc_fatigue_index_end",
+    ]
+    return _csv(rows, cols)
+
+
+def curves_csv(assessment: Assessment) -> str:
+    """Capacity against time for every critical joint and both models (long format)."""
+    rows = []
+    for j in assessment.joints:
+        for t, c, c3, f in zip(j.t_s, j.capacity, j.capacity_3cc, j.load, strict=True):
+            rows.append(
+                {
+                    "joint": j.joint,
+                    "t_s": round(float(t), 4),
+                    "capacity_ma": round(float(c), 6),
+                    "capacity_3cc": round(float(c3), 6),
+                    "relative_load": round(float(f), 6),
+                }
+            )
+    return _csv(rows, ["joint", "t_s", "capacity_ma", "capacity_3cc", "relative_load"])
+
+
+def subgroups_csv(assessment: Assessment) -> str:
+    """The 81-subgroup worker-selection table (empty when not computed)."""
+    if assessment.population is None:
+        return ""
+    rows = [s.to_json() for s in assessment.population.subgroups]
+    cols = list(rows[0]) if rows else ["height"]
+    return _csv(rows, cols)
+
+
+def _endurance_text(seconds: float) -> str:
+    return "completes the task" if math.isinf(seconds) else f"fails at {seconds:.0f} s"
+
+
+def to_text(assessment: Assessment) -> str:
+    """A short human-readable report."""
+    w = assessment.worker
+    lines = [
+        f"Assessment: {assessment.scenario_name}",
+        f"Worker: {w['sex']}, {w['stature_m']:.3f} m, {w['mass_kg']:.1f} kg; fatigue resistance "
+        f"m = {w['fatigue_resistance_min']:.3f} min ({w['fatigue_resistance_source']}); recovery R = "
+        f"{w['recovery_R_per_min']} /min{' (assumption)' if w['recovery_is_assumption'] else ''}",
+        f"Posture: {assessment.posture['source']}"
+        + (
+            f", converged={assessment.posture.get('converged')}"
+            if "converged" in assessment.posture
+            else ""
+        ),
+        "",
+        f"{'DOF':24s} {'torque N*m':>10s} {'strength':>9s} {'% str':>7s} {'% capable':>9s}  tag",
+    ]
+    for d in sorted(assessment.dofs, key=lambda r: r.relative_load, reverse=True)[:10]:
+        lines.append(
+            f"{d.name:24s} {d.torque_Nm:10.1f} {d.worker_strength_Nm:9.1f} {100 * d.relative_load:6.1f}% "
+            f"{d.percent_capable:8.1f}%  {d.strength_confidence}"
+        )
+    lines.append("")
+    for j in assessment.joints:
+        lines.append(
+            f"{j.joint} ({j.dof}, {100 * j.relative_load:.1f} % of strength): Ma {_endurance_text(j.ma.endurance_s)}, "
+            f"fatigue index {100 * j.ma.fatigue_index_end:.1f} %; 3CC {_endurance_text(j.three_compartment.endurance_s)}, "
+            f"fatigue index {100 * j.three_compartment.fatigue_index_end:.1f} %"
+        )
+    lb, bal = assessment.low_back, assessment.balance
+    lines += [
+        "",
+        f"Low back: flexion moment {lb['flexion_moment_Nm']:.1f} N*m, L4/L5 compression {lb['compression_N']:.0f} N "
+        f"(NIOSH action limit {lb['niosh_action_limit_N']:.0f} N; {lb['model']})",
+        f"Balance: centre of mass {'inside' if bal['inside_support'] else 'OUTSIDE'} the support polygon",
+    ]
+    if assessment.population is not None:
+        p = assessment.population
+        lines.append(
+            f"Population ({p.n_workers} workers, seed {p.seed}, {p.joint}): {p.percent_complete:.1f} % complete the schedule"
+        )
+    if assessment.warnings:
+        lines += ["", "Warnings:"] + [f"- [{x.code}] {x.message}" for x in assessment.warnings]
+    return "\n".join(lines) + "\n"
+
+
+def write_bundle(assessment: Assessment, out_dir: Path) -> list[Path]:
+    """Write assessment.json and the CSV tables into ``out_dir`` (each file atomically)."""
+    files = {
+        "assessment.json": to_json_text(assessment),
+        "dofs.csv": dofs_csv(assessment),
+        "joints.csv": joints_csv(assessment),
+        "curves.csv": curves_csv(assessment),
+        "subgroups.csv": subgroups_csv(assessment),
+    }
+    written = []
+    for name, text in files.items():
+        path = out_dir / name
+        write_atomic(path, text)
+        written.append(path)
+    return written

@@ -1,0 +1,332 @@
+"""``assess(scenario) -> Assessment``: the one pure pipeline (no viser, deterministic by seed)."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from app.scenario.schema import Scenario, TaskSpec
+from fatigue import TruncatedNormal
+from human_model import HumanModel
+from human_model.dynamics import HandLoad, StaticAnalysis, static_analysis
+from human_model.lowback import NIOSH_ACTION_LIMIT_N, low_back_load
+from human_model.model import BASE_NQ
+from human_model.strength import (
+    JointStrengthModel,
+    StrengthEstimate,
+    percent_capable,
+    worker_strength_Nm,
+)
+
+from .joint_fatigue import joint_fatigue
+from .population import TorqueGrid, grid_anthropometries, population_result
+from .posture import IK_OPTIONS, ResolvedPosture, resolve_posture
+from .results import Assessment, DofResult, JointFatigue, Warning_
+from .worker import ResolvedWorker, human_for, resolve_worker
+
+N_CRITICAL_JOINTS = 3
+"""How many of the most loaded anatomical joints get fatigue curves."""
+LOW_CONFIDENCE = frozenset({"U", "D"})
+"""Strength confidence tags that trigger a warning when the joint is loaded."""
+LOADED_FOR_WARNING = 0.10
+"""Relative load above which a low-confidence strength row is worth a warning."""
+UNREACHED_M = 0.005
+GRID_IK_OPTIONS = replace(IK_OPTIONS, position_tolerance_m=1e-3, orientation_tolerance_rad=1e-2)
+"""The population grid's IK: 1 mm is plenty for a torque (it changes by far less than 0.1 %)."""
+"""A target missed by more than this (metres) is reported as unreachable."""
+
+
+@dataclass(frozen=True)
+class AssessOptions:
+    """Knobs that do not belong in the scenario file."""
+
+    population: bool = True
+    """Run the Monte Carlo and the subgroup table (the web UI may defer them)."""
+
+
+def task_loads(task: TaskSpec) -> list[HandLoad]:
+    """The tool's weight and the hand loads of a task, as hand loads for the dynamics."""
+    loads = [
+        HandLoad(h.effector, force_N=h.force_N, moment_Nm=h.moment_Nm) for h in task.hand_loads
+    ]
+    if task.tool is not None and task.tool.mass_kg > 0:
+        loads.append(
+            HandLoad(task.tool.hand, mass_kg=task.tool.mass_kg, com_offset_m=task.tool.com_offset_m)
+        )
+    return loads
+
+
+def _dof_rows(
+    human: HumanModel,
+    static: StaticAnalysis,
+    strengths: dict[str, StrengthEstimate],
+    worker: ResolvedWorker,
+) -> tuple[DofResult, ...]:
+    groups = {s.name: s.group for s in human.dofs}
+    rows = []
+    for name in human.dof_names:
+        torque = static.torques[name]
+        est = strengths[name]
+        s_worker = float(worker_strength_Nm(est, worker.strength_z))
+        rows.append(
+            DofResult(
+                name=name,
+                group=groups[name],
+                torque_Nm=torque,
+                direction=est.direction_label,
+                strength_mean_Nm=est.mean_Nm,
+                strength_sd_Nm=est.sd_Nm,
+                worker_strength_Nm=s_worker,
+                relative_load=abs(torque) / s_worker,
+                percent_capable=float(percent_capable(torque, est.mean_Nm, est.sd_Nm)),
+                strength_confidence=est.confidence,
+                strength_source=est.source,
+            )
+        )
+    return tuple(rows)
+
+
+def _critical(rows: tuple[DofResult, ...]) -> list[DofResult]:
+    """Most loaded DOF of each anatomical joint, the top :data:`N_CRITICAL_JOINTS` joints."""
+    best: dict[str, DofResult] = {}
+    for row in rows:
+        if row.group not in best or row.relative_load > best[row.group].relative_load:
+            best[row.group] = row
+    ranked = sorted(best.values(), key=lambda r: r.relative_load, reverse=True)
+    return [r for r in ranked[:N_CRITICAL_JOINTS] if r.relative_load > 1e-6] or ranked[:1]
+
+
+def _torque_grid(
+    scenario: Scenario, worker_q: np.ndarray, dof: str, loads: list[HandLoad]
+) -> TorqueGrid:
+    sex = scenario.worker.sex
+    grid = grid_anthropometries(sex)
+    torque = np.zeros((3, 3))
+    reach = np.ones((3, 3), dtype=bool)
+    for i, row in enumerate(grid):
+        for j, anthro in enumerate(row):
+            human = human_for(anthro)
+            posture = resolve_posture(
+                human,
+                scenario.task,
+                scenario.posture,
+                _scaled_start(human, worker_q),
+                loads,
+                GRID_IK_OPTIONS,
+            )
+            if posture.ik is not None:
+                reach[i, j] = posture.ik.position_error_m <= UNREACHED_M
+            static = static_analysis(human, posture.q, loads, data=human.thread_data())
+            torque[i, j] = abs(static.torques[dof])
+    return TorqueGrid(
+        sex=sex,
+        stature_m=np.array([row[0].stature_m for row in grid]),
+        mass_kg=np.array([a.mass_kg for a in grid[0]]),
+        torque_Nm=torque,
+        reach_ok=reach,
+    )
+
+
+def _scaled_start(human: HumanModel, q: np.ndarray) -> np.ndarray:
+    """Warm start for another body: the same angles, the pelvis at that body's neutral height."""
+    start = human.q_neutral()
+    start[BASE_NQ:] = q[BASE_NQ:]
+    start[3:BASE_NQ] = q[3:BASE_NQ]
+    start[:2] = q[:2]
+    return start
+
+
+def assess(scenario: Scenario, options: AssessOptions | None = None) -> Assessment:
+    """Assess one scenario: posture, torques, strength, balance, low back, fatigue, population.
+
+    Pure: it reads no file and keeps no state (models are cached by anthropometry), and it is
+    deterministic for a given ``scenario.population.seed``.
+    """
+    opts = options or AssessOptions()
+    timing: dict[str, float] = {}
+    t0 = time.perf_counter()
+    worker = resolve_worker(scenario.worker)
+    human = human_for(worker.anthropometry)
+    loads = task_loads(scenario.task)
+    posture: ResolvedPosture = resolve_posture(human, scenario.task, scenario.posture, loads=loads)
+    timing["posture_ms"] = (time.perf_counter() - t0) * 1e3
+    static = static_analysis(human, posture.q, loads, data=human.thread_data())
+    angles = human.joint_angles(posture.q)
+    strength_model = JointStrengthModel.from_anthropometry(worker.anthropometry)
+    strengths = strength_model.estimate_all(dict(static.torques), angles)
+    rows = _dof_rows(human, static, strengths, worker)
+    back = low_back_load(static)
+    timing["static_ms"] = (time.perf_counter() - t0) * 1e3 - timing["posture_ms"]
+
+    warnings: list[Warning_] = [
+        Warning_(
+            "ma_model_validity",
+            "The Ma fatigue model is validated for static or slow tasks only; treat fast or "
+            "dynamic motions with caution.",
+        )
+    ]
+    if worker.R_is_assumption:
+        warnings.append(
+            Warning_(
+                "recovery_rate_assumption",
+                f"Recovery rate R = {worker.R_per_min} /min is an assumption (fitted to the paper's "
+                "Table 2); the paper gives no value.",
+            )
+        )
+    if posture.ik is not None:
+        for name, res in posture.ik.residuals.items():
+            if res.role == "target" and res.position_m > UNREACHED_M:
+                warnings.append(
+                    Warning_(
+                        "target_unreachable",
+                        f"{name} target is {res.position_m * 100:.1f} cm out of reach; the closest "
+                        "posture is assessed.",
+                    )
+                )
+    if not static.inside_support:
+        warnings.append(
+            Warning_(
+                "balance",
+                "The centre of mass projects outside the feet: the posture is not balanced.",
+            )
+        )
+    if back.above_action_limit:
+        warnings.append(
+            Warning_(
+                "low_back_action_limit",
+                f"Estimated L4/L5 compression {back.compression_N:.0f} N exceeds the NIOSH action "
+                f"limit of {NIOSH_ACTION_LIMIT_N:.0f} N.",
+            )
+        )
+    for row in rows:
+        if row.strength_confidence in LOW_CONFIDENCE and row.relative_load > LOADED_FOR_WARNING:
+            warnings.append(
+                Warning_(
+                    "strength_low_confidence",
+                    f"{row.name}: strength data tagged {row.strength_confidence} ({row.strength_source}); "
+                    f"its {row.relative_load * 100:.0f} % of strength is uncertain.",
+                )
+            )
+
+    t1 = time.perf_counter()
+    critical = _critical(rows)
+    joints: list[JointFatigue] = []
+    for row in critical:
+        joints.append(
+            joint_fatigue(
+                row.group,
+                row.name,
+                row.torque_Nm,
+                row.worker_strength_Nm,
+                scenario.task.schedule,
+                worker.m_min,
+                worker.R_per_min,
+            )
+        )
+        if "shoulder" not in row.group:
+            warnings.append(
+                Warning_(
+                    "fatigue_parameter_substituted",
+                    f"{row.group}: no published Ma fatigue resistance; the shoulder m is used.",
+                )
+            )
+    timing["fatigue_ms"] = (time.perf_counter() - t1) * 1e3
+
+    population = None
+    if opts.population and critical:
+        t2 = time.perf_counter()
+        top = critical[0]
+        wanted = scenario.population.joint
+        if wanted is not None:
+            in_group = [r for r in rows if r.group == wanted]
+            if not in_group:
+                groups = sorted({r.group for r in rows})
+                raise ValueError(
+                    f"population.joint {wanted!r} is not a joint; joints are {', '.join(groups)}"
+                )
+            top = max(in_group, key=lambda r: r.relative_load)
+        grid = _torque_grid(scenario, posture.q, top.name, loads)
+        if not grid.reach_ok.all():
+            warnings.append(
+                Warning_(
+                    "population_reach",
+                    f"{int((~grid.reach_ok).sum())} of the 9 stature-mass grid workers cannot reach the targets.",
+                )
+            )
+        strength = TruncatedNormal(top.strength_mean_Nm, top.strength_sd_Nm)
+        population = population_result(
+            grid,
+            top.group,
+            top.name,
+            strength,
+            worker.fatigue_resistance,
+            worker.R_per_min,
+            scenario.task.schedule,
+            scenario.population,
+        )
+        timing["population_ms"] = (time.perf_counter() - t2) * 1e3
+    timing["total_ms"] = (time.perf_counter() - t0) * 1e3
+
+    anthro = worker.anthropometry
+    worker_json = {
+        "sex": anthro.sex,
+        "stature_m": round(anthro.stature_m, 5),
+        "mass_kg": round(anthro.mass_kg, 4),
+        "strength_z": round(worker.strength_z, 6),
+        "fatigue_resistance_min": round(worker.m_min, 6),
+        "fatigue_resistance_source": worker.fatigue_resistance_source,
+        "recovery_R_per_min": worker.R_per_min,
+        "recovery_is_assumption": worker.R_is_assumption,
+    }
+    posture_json: dict = {
+        "source": posture.source,
+        "angles_deg": {n: round(math.degrees(a), 4) for n, a in angles.items()},
+        "pelvis_position_m": [round(float(c), 6) for c in posture.q[:3]],
+    }
+    if posture.ik is not None:
+        posture_json.update(
+            converged=posture.ik.converged,
+            iterations=posture.ik.iterations,
+            residuals={
+                n: {
+                    "position_m": round(r.position_m, 6),
+                    "rotation_rad": round(r.rotation_rad, 6),
+                    "role": r.role,
+                }
+                for n, r in posture.ik.residuals.items()
+            },
+        )
+    low_back_json = {
+        "moment_Nm": [round(float(c), 4) for c in back.moment_Nm],
+        "flexion_moment_Nm": round(back.flexion_moment_Nm, 4),
+        "lateral_moment_Nm": round(back.lateral_moment_Nm, 4),
+        "twist_moment_Nm": round(back.twist_moment_Nm, 4),
+        "compression_N": round(back.compression_N, 2),
+        "shear_N": round(back.shear_N, 2),
+        "model": back.model,
+        "niosh_action_limit_N": NIOSH_ACTION_LIMIT_N,
+        "above_action_limit": back.above_action_limit,
+    }
+    balance_json = {
+        "com_m": [round(float(c), 6) for c in static.com_m],
+        "inside_support": static.inside_support,
+        "cop_m": None if static.cop_m is None else [round(float(c), 6) for c in static.cop_m],
+        "cop_inside_support": static.cop_inside_support,
+        "support_polygon_m": [[round(float(c), 6) for c in p] for p in static.support_polygon_m],
+    }
+    return Assessment(
+        scenario_name=scenario.name,
+        worker=worker_json,
+        posture=posture_json,
+        q=posture.q,
+        dofs=rows,
+        joints=tuple(joints),
+        population=population,
+        low_back=low_back_json,
+        balance=balance_json,
+        warnings=tuple(warnings),
+        timing_ms=timing,
+    )

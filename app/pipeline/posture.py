@@ -1,0 +1,98 @@
+"""The posture of an assessment: stored angles, or IK from the task's targets."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.scenario.schema import PostureSpec, TaskSpec
+from human_model import HumanModel
+from human_model.balance import balanced_com_xy, support_centre_xy
+from human_model.ik import IKOptions, IKResult, IKTarget, solve_ik
+from human_model.loads import HandLoad
+from human_model.model import BASE_NQ
+from human_model.transforms import wxyz_to_xyzw
+
+
+@dataclass(frozen=True)
+class ResolvedPosture:
+    """Where the posture came from and how well the targets were met."""
+
+    q: np.ndarray
+    """Configuration, size ``nq``."""
+    source: str
+    """``"stored"``, ``"ik"`` or ``"neutral"`` (no targets and no stored posture)."""
+    ik: IKResult | None
+    """The IK result when the posture was solved."""
+
+
+def ik_targets(task: TaskSpec) -> dict[str, IKTarget]:
+    """The task's targets as IK targets."""
+    return {
+        name: IKTarget(
+            position=t.position_m,
+            orientation_wxyz=t.orientation_wxyz,
+            position_weight=t.position_weight,
+            orientation_weight=t.orientation_weight,
+        )
+        for name, t in task.targets.items()
+    }
+
+
+def stored_q(human: HumanModel, posture: PostureSpec) -> np.ndarray:
+    """Configuration of a stored posture (unlisted DOF at neutral; angles clamped to limits)."""
+    q = human.q_neutral()
+    for name, deg in posture.angles_deg.items():
+        q[human.dof_q_index(name)] = math.radians(deg)
+    if posture.pelvis_position_m is not None:
+        q[:3] = posture.pelvis_position_m
+    if posture.pelvis_orientation_wxyz is not None:
+        quat = wxyz_to_xyzw(np.array(posture.pelvis_orientation_wxyz))
+        q[3:BASE_NQ] = quat / np.linalg.norm(quat)
+    return human.clamp_to_limits(q)
+
+
+IK_OPTIONS = IKOptions(hold_hands_and_head=False)
+"""The pipeline's IK: feet held, targets met, the centre of mass balanced against the loads,
+and untargeted limbs kept near their posture by the null-space pull (not frozen in space,
+which would contort the trunk and legs)."""
+
+
+def resolve_posture(
+    human: HumanModel,
+    task: TaskSpec,
+    stored: PostureSpec | None,
+    q_start: np.ndarray | None = None,
+    loads: Sequence[HandLoad] = (),
+    ik_options: IKOptions = IK_OPTIONS,
+) -> ResolvedPosture:
+    """The stored posture when given, else IK on the targets from ``q_start`` (neutral).
+
+    The IK balances the body: the centre of mass is aimed (third priority) at the point that
+    puts the centre of pressure between the feet given the loads at the target positions
+    (:func:`human_model.balance.balanced_com_xy`).
+    """
+    if stored is not None:
+        return ResolvedPosture(stored_q(human, stored), "stored", None)
+    targets = ik_targets(task)
+    if not targets:
+        return ResolvedPosture(human.q_neutral(), "neutral", None)
+    start = human.q_neutral() if q_start is None else q_start
+    feet_q = start
+    centre = support_centre_xy(human, feet_q)
+    for foot in ("right_foot", "left_foot"):
+        if foot in targets:
+            centre = centre + 0.5 * (
+                targets[foot].position_m[:2]
+                - human.effector_placement(feet_q, foot).translation[:2]
+            )
+    positions = {name: t.position_m for name, t in targets.items()}
+    for load in loads:
+        if load.effector not in positions:
+            positions[load.effector] = human.effector_placement(start, load.effector).translation
+    com_xy = balanced_com_xy(human, loads, positions, centre)
+    result = solve_ik(human, start, targets, ik_options, com_target_xy=com_xy)
+    return ResolvedPosture(result.q, "ik", result)

@@ -1,0 +1,176 @@
+"""Reading, validating, resolving and atomically saving scenario files."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from app.workstation import BUILTIN_MESHES, MeshError, resolve_inside
+from human_model.skeleton import dof_specs
+
+from .errors import ScenarioError, format_validation_error
+from .schema import Scenario
+
+MAX_SCENARIO_BYTES = 5 * 1024 * 1024
+"""Largest scenario file accepted, bytes (a scenario is a few kilobytes)."""
+
+
+@dataclass(frozen=True)
+class LoadedScenario:
+    """A validated scenario and the folder its relative paths resolve against."""
+
+    scenario: Scenario
+    """The scenario."""
+    base_dir: Path
+    """Folder of the scenario file (mesh files must lie inside it)."""
+    path: Path | None = None
+    """The file it came from, if any."""
+
+
+def _reject_constant(value: str) -> float:
+    raise ValueError(f"{value} is not allowed in a scenario (numbers must be finite)")
+
+
+def parse_scenario_text(text: str, source: str, base_dir: Path) -> LoadedScenario:
+    """Parse and validate scenario JSON text, then check its references.
+
+    Raises:
+        ScenarioError: Invalid JSON, schema violations, or unresolvable references; the message
+            names ``source``, the field path, what was wrong and what is allowed.
+    """
+    if len(text) > MAX_SCENARIO_BYTES:
+        raise ScenarioError(
+            f"{source}: {len(text):,} bytes; a scenario may hold at most {MAX_SCENARIO_BYTES:,}"
+        )
+    try:
+        data = json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as exc:
+        raise ScenarioError(
+            f"{source}: invalid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}"
+        ) from exc
+    except ValueError as exc:
+        raise ScenarioError(f"{source}: {exc}") from exc
+    except RecursionError as exc:
+        raise ScenarioError(f"{source}: JSON nested too deeply") from exc
+    if not isinstance(data, dict):
+        raise ScenarioError(
+            f"{source}: the top level must be a JSON object, got {type(data).__name__}"
+        )
+    try:
+        scenario = Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(format_validation_error(exc, source)) from exc
+    except RecursionError as exc:
+        raise ScenarioError(f"{source}: JSON nested too deeply") from exc
+    check_references(scenario, base_dir, source)
+    return LoadedScenario(scenario, base_dir)
+
+
+def check_references(scenario: Scenario, base_dir: Path, source: str = "scenario") -> None:
+    """Check mesh files, built-in names and stored-posture DOF names and limits.
+
+    Raises:
+        ScenarioError: The first problem found, with its field path.
+    """
+    for i, obj in enumerate(scenario.workstation.objects):
+        where = f"{source}: workstation.objects.{i} ({obj.name})"
+        if obj.builtin is not None and obj.builtin not in BUILTIN_MESHES:
+            raise ScenarioError(
+                f"{where}.builtin: unknown built-in {obj.builtin!r}; built-ins are {', '.join(BUILTIN_MESHES)}"
+            )
+        if obj.file is not None:
+            try:
+                path = resolve_inside(base_dir, obj.file)
+            except MeshError as exc:
+                raise ScenarioError(f"{where}.file: {exc}") from exc
+            if not path.is_file():
+                raise ScenarioError(
+                    f"{where}.file: mesh file {obj.file!r} not found in {base_dir.resolve()}"
+                )
+    tool = scenario.task.tool
+    if (
+        tool is not None
+        and tool.builtin_mesh is not None
+        and tool.builtin_mesh not in BUILTIN_MESHES
+    ):
+        raise ScenarioError(
+            f"{source}: task.tool.builtin_mesh: unknown built-in {tool.builtin_mesh!r}"
+        )
+    joint = scenario.population.joint
+    if joint is not None:
+        groups = sorted({s.group for s in dof_specs()})
+        if joint not in groups:
+            raise ScenarioError(
+                f"{source}: population.joint: unknown joint {joint!r}; joints are {', '.join(groups)}"
+            )
+    if scenario.posture is not None:
+        limits = {s.name: (s.lower_rad, s.upper_rad) for s in dof_specs()}
+        for name, deg in scenario.posture.angles_deg.items():
+            where = f"{source}: posture.angles_deg.{name}"
+            if name not in limits:
+                raise ScenarioError(f"{where}: unknown DOF; DOF names are {', '.join(limits)}")
+            lo, hi = (math.degrees(v) for v in limits[name])
+            if not lo - 1e-6 <= deg <= hi + 1e-6:
+                raise ScenarioError(
+                    f"{where}: {deg} deg is outside the joint limits [{lo:g}, {hi:g}] deg"
+                )
+
+
+def load_scenario(path: str | Path) -> LoadedScenario:
+    """Read a scenario file (size-checked first).
+
+    Raises:
+        ScenarioError: Missing, unreadable, too large, or invalid.
+    """
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read the scenario file ({exc.strerror})") from exc
+    if size > MAX_SCENARIO_BYTES:
+        raise ScenarioError(
+            f"{path}: {size:,} bytes; a scenario may hold at most {MAX_SCENARIO_BYTES:,}"
+        )
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot read the scenario file as UTF-8 text ({exc})") from exc
+    loaded = parse_scenario_text(text, str(path), path.resolve().parent)
+    return LoadedScenario(loaded.scenario, loaded.base_dir, path)
+
+
+def scenario_to_json(scenario: Scenario) -> str:
+    """Canonical JSON text of a scenario (what :func:`save_scenario` writes)."""
+    return (
+        json.dumps(scenario.model_dump(mode="json", by_alias=True), indent=2, allow_nan=False)
+        + "\n"
+    )
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically: a temporary file in the same folder, fsync, rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def save_scenario(scenario: Scenario, path: str | Path) -> Path:
+    """Save atomically; loading the file gives back an equal scenario."""
+    path = Path(path)
+    write_atomic(path, scenario_to_json(scenario))
+    return path

@@ -1,0 +1,252 @@
+"""The scenario file: pydantic v2 models, JSON on disk.
+
+Every model rejects unknown fields and non-finite numbers; units are in the field names.
+A scenario describes the worker, the task (targets, tool, hand loads, schedule), the
+workstation (meshes), the population settings and, optionally, a stored posture.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from fatigue import DEFAULT_R_PER_MIN
+
+SCHEMA_ID = "workstation-designer/scenario/v1"
+EFFECTORS = ("right_hand", "left_hand", "right_foot", "left_foot", "head")
+Effector = Literal["right_hand", "left_hand", "right_foot", "left_foot", "head"]
+Hand = Literal["right_hand", "left_hand"]
+
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+Percentile = Annotated[float, Field(ge=0.1, le=99.9, description="percentile, 0.1 to 99.9")]
+Position = Annotated[Vec3, Field(description="world position, metres (x forward, y left, z up)")]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(
+        extra="forbid", frozen=True, allow_inf_nan=False, validate_default=True
+    )
+
+
+def _check_quaternion(value: Quat | None) -> Quat | None:
+    if value is None:
+        return value
+    norm = sum(c * c for c in value) ** 0.5
+    if not 0.5 < norm < 1.5:
+        raise ValueError(f"must be a unit quaternion (w, x, y, z); its norm is {norm:.3g}")
+    return value
+
+
+class WorkerSpec(_Strict):
+    """Who does the task."""
+
+    sex: Literal["male", "female"] = "male"
+    stature_m: Annotated[float, Field(ge=1.2, le=2.3)] | None = None
+    """Stature in metres; give this or ``stature_percentile``."""
+    stature_percentile: Percentile | None = None
+    """ANSUR II stature percentile of the sex; used when ``stature_m`` is absent (default 50)."""
+    mass_kg: Annotated[float, Field(ge=30.0, le=200.0)] | None = None
+    """Body mass in kilograms; give this or ``mass_percentile``."""
+    mass_percentile: Percentile | None = None
+    """ANSUR II mass percentile of the sex; used when ``mass_kg`` is absent (default 50)."""
+    strength_percentile: Percentile = 50.0
+    """Joint strength percentile of the population (every joint at the same percentile)."""
+    fatigue_resistance_percentile: Percentile = 50.0
+    """Percentile of the fatigue resistance m = 1/k (higher resists longer)."""
+    fatigue_resistance_source: Literal["industrial", "theoretical"] = "industrial"
+    """``industrial``: m = 1.32 +- 0.62 min (34 workers, the paper's Case 1);
+    ``theoretical``: m = 0.7562 +- 0.4347 min (the paper's fitted value)."""
+    recovery_R_per_min: Annotated[float, Field(ge=0.0, le=10.0)] = DEFAULT_R_PER_MIN
+    """Recovery rate R, 1/min. The default is an assumption fitted to the paper's Table 2."""
+
+    @model_validator(mode="after")
+    def _one_of_each(self) -> WorkerSpec:
+        if self.stature_m is not None and self.stature_percentile is not None:
+            raise ValueError("give stature_m or stature_percentile, not both")
+        if self.mass_kg is not None and self.mass_percentile is not None:
+            raise ValueError("give mass_kg or mass_percentile, not both")
+        return self
+
+
+class TargetSpec(_Strict):
+    """Where one effector should go."""
+
+    position_m: Position
+    orientation_wxyz: Quat | None = None
+    """Optional world orientation, quaternion (w, x, y, z)."""
+    position_weight: Annotated[float, Field(gt=0.0, le=1e3)] = 1.0
+    orientation_weight: Annotated[float, Field(ge=0.0, le=1e3)] = 0.3
+
+    _quat = field_validator("orientation_wxyz")(_check_quaternion)
+
+
+class ToolSpec(_Strict):
+    """A held tool."""
+
+    name: Annotated[str, Field(min_length=1, max_length=80)] = "tool"
+    mass_kg: Annotated[float, Field(ge=0.0, le=50.0)]
+    com_offset_m: Vec3 = (0.0, 0.0, 0.0)
+    """Tool centre of mass relative to the grip, in the hand frame, metres."""
+    hand: Hand = "right_hand"
+    builtin_mesh: str | None = None
+    """Name of a built-in mesh drawn at the grip (display only)."""
+
+    @field_validator("com_offset_m")
+    @classmethod
+    def _near(cls, value: Vec3) -> Vec3:
+        if max(abs(c) for c in value) > 1.0:
+            raise ValueError("must lie within 1 m of the grip")
+        return value
+
+
+class HandLoadSpec(_Strict):
+    """A force and moment that an effector exerts on the environment (world axes)."""
+
+    effector: Effector = "right_hand"
+    force_N: Vec3 = (0.0, 0.0, 0.0)
+    moment_Nm: Vec3 = (0.0, 0.0, 0.0)
+
+    @field_validator("force_N")
+    @classmethod
+    def _force_range(cls, value: Vec3) -> Vec3:
+        if sum(c * c for c in value) ** 0.5 > 2000.0:
+            raise ValueError("force magnitude must be at most 2000 N")
+        return value
+
+    @field_validator("moment_Nm")
+    @classmethod
+    def _moment_range(cls, value: Vec3) -> Vec3:
+        if sum(c * c for c in value) ** 0.5 > 500.0:
+            raise ValueError("moment magnitude must be at most 500 N*m")
+        return value
+
+
+Duration = Annotated[float, Field(gt=0.0, le=86400.0, description="seconds, > 0")]
+
+
+class CyclesSchedule(_Strict):
+    """``n_cycles`` of ``work_s`` at the task load followed by ``rest_s`` of rest."""
+
+    kind: Literal["cycles"] = "cycles"
+    n_cycles: Annotated[int, Field(ge=1, le=10000)]
+    work_s: Duration
+    rest_s: Annotated[float, Field(ge=0.0, le=86400.0)]
+
+
+class ContinuousSchedule(_Strict):
+    """The task held without a break for ``duration_s``."""
+
+    kind: Literal["continuous"] = "continuous"
+    duration_s: Duration
+
+
+class SegmentSpec(_Strict):
+    """One segment of a custom schedule."""
+
+    kind: Literal["work", "rest"]
+    duration_s: Duration
+    load_fraction: Annotated[float, Field(gt=0.0, le=2.0)] = 1.0
+    """Work only: fraction of the task's load during this segment."""
+
+
+class SegmentSchedule(_Strict):
+    """A custom list of work and rest segments."""
+
+    kind: Literal["segments"] = "segments"
+    segments: Annotated[list[SegmentSpec], Field(min_length=1, max_length=10000)]
+
+
+ScheduleSpec = Annotated[
+    CyclesSchedule | ContinuousSchedule | SegmentSchedule, Field(discriminator="kind")
+]
+
+
+class TaskSpec(_Strict):
+    """What the worker does."""
+
+    targets: dict[Effector, TargetSpec] = Field(default_factory=dict)
+    """Effector targets the IK solves for (effectors without one keep their place)."""
+    tool: ToolSpec | None = None
+    hand_loads: Annotated[list[HandLoadSpec], Field(max_length=10)] = Field(default_factory=list)
+    schedule: ScheduleSpec = Field(
+        default_factory=lambda: CyclesSchedule(n_cycles=5, work_s=60.0, rest_s=30.0)
+    )
+
+
+class MeshObjectSpec(_Strict):
+    """One workstation object: a built-in mesh or a mesh file under the scenario's folder."""
+
+    name: Annotated[str, Field(min_length=1, max_length=80, pattern=r"^[A-Za-z0-9_\- .]+$")]
+    builtin: str | None = None
+    file: str | None = None
+    """Path relative to the scenario file; it may not leave the scenario's folder."""
+    position_m: Position = (0.0, 0.0, 0.0)
+    orientation_wxyz: Quat = (1.0, 0.0, 0.0, 0.0)
+    scale: Annotated[float, Field(gt=0.0, le=100.0)] = 1.0
+    color_rgb: tuple[
+        Annotated[int, Field(ge=0, le=255)],
+        Annotated[int, Field(ge=0, le=255)],
+        Annotated[int, Field(ge=0, le=255)],
+    ] = (180, 180, 185)
+
+    _quat = field_validator("orientation_wxyz")(_check_quaternion)
+
+    @model_validator(mode="after")
+    def _exactly_one_source(self) -> MeshObjectSpec:
+        if (self.builtin is None) == (self.file is None):
+            raise ValueError("give exactly one of builtin or file")
+        return self
+
+
+class WorkstationSpec(_Strict):
+    """The objects around the worker."""
+
+    objects: Annotated[list[MeshObjectSpec], Field(max_length=200)] = Field(default_factory=list)
+
+
+class PopulationSpec(_Strict):
+    """Population analysis settings."""
+
+    n_workers: Annotated[int, Field(ge=10, le=1_000_000)] = 10_000
+    seed: Annotated[int, Field(ge=0, le=2**32 - 1)] = 0
+    subgroups: bool = True
+    """Compute the 81-subgroup worker-selection table (height, weight, strength, m)."""
+    joint: Annotated[str, Field(pattern=r"^[a-z_]+$", max_length=40)] | None = None
+    """Anatomical joint the population analysis follows (e.g. ``r_shoulder``); by default the
+    most loaded one."""
+
+
+class PostureSpec(_Strict):
+    """A stored posture: joint angles in degrees and the pelvis placement."""
+
+    angles_deg: dict[str, float] = Field(default_factory=dict)
+    """DOF name to angle in degrees; DOF not listed take their neutral angle."""
+    pelvis_position_m: Vec3 | None = None
+    pelvis_orientation_wxyz: Quat | None = None
+
+    _quat = field_validator("pelvis_orientation_wxyz")(_check_quaternion)
+
+
+class Scenario(_Strict):
+    """A complete study: worker, task, workstation, population and an optional posture."""
+
+    schema_id: Literal["workstation-designer/scenario/v1"] = Field(
+        "workstation-designer/scenario/v1", alias="schema"
+    )
+    name: Annotated[str, Field(min_length=1, max_length=200)]
+    description: Annotated[str, Field(max_length=5000)] = ""
+    worker: WorkerSpec = Field(default_factory=WorkerSpec)
+    task: TaskSpec = Field(default_factory=TaskSpec)
+    workstation: WorkstationSpec = Field(default_factory=WorkstationSpec)
+    population: PopulationSpec = Field(default_factory=PopulationSpec)
+    posture: PostureSpec | None = None
+
+    model_config = ConfigDict(
+        extra="forbid",
+        frozen=True,
+        allow_inf_nan=False,
+        validate_default=True,
+        populate_by_name=True,
+    )

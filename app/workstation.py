@@ -1,0 +1,219 @@
+"""Workstation meshes: the built-in objects and safe loading of mesh files.
+
+Built-in meshes are made with trimesh in their own local frame (metres, +z up):
+
+- ``fuselage_section``: a 120 degree arc of an aircraft fuselage barrel, radius 1.98 m (about an
+  A320's), 1.2 m long, axis along local y, the arc facing local -x (toward the worker);
+- ``fuselage_junction_holes``: the rivet holes of the orbital junction (local y = 0) on that arc,
+  every 4 degrees, as small discs;
+- ``drill``: a 5 kg class pistol drill in the hand frame, body and bit along the forearm (-z),
+  the bit tip 0.30 m from the grip;
+- ``workbench``: a 1.2 x 0.7 m bench, top at 0.9 m.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+FUSELAGE_RADIUS_M = 1.98
+FUSELAGE_LENGTH_M = 1.2
+HOLE_SPACING_DEG = 4.0
+HOLE_ARC_DEG = 60.0
+DRILL_TIP_FROM_GRIP_M = 0.30
+"""Distance from the grip to the drill bit tip, metres."""
+FUSELAGE_POSITION_M = (0.68 + FUSELAGE_RADIUS_M, -0.2, 1.25)
+"""Where the default scenarios put the fuselage section: the skin at 0.68 m in front of the
+worker, 1.25 m up, the junction 0.2 m to the worker's right."""
+MAX_MESH_BYTES = 50 * 1024 * 1024
+"""Largest mesh file accepted, bytes."""
+MAX_MESH_FACES = 2_000_000
+"""Largest face count accepted."""
+MESH_SUFFIXES = (".stl", ".obj", ".glb", ".ply")
+
+
+class MeshError(ValueError):
+    """A mesh is missing, too large, empty, broken or not a mesh."""
+
+
+def hole_angles_deg() -> np.ndarray:
+    """Angles of the junction holes from the point facing the worker, degrees (+ = up)."""
+    n = int(HOLE_ARC_DEG // HOLE_SPACING_DEG)
+    return np.arange(-n, n + 1) * HOLE_SPACING_DEG
+
+
+def hole_positions_local() -> np.ndarray:
+    """Junction holes in the fuselage section's frame, metres: ``(-R cos a, 0, R sin a)``."""
+    a = np.radians(hole_angles_deg())
+    return np.column_stack(
+        [-FUSELAGE_RADIUS_M * np.cos(a), np.zeros_like(a), FUSELAGE_RADIUS_M * np.sin(a)]
+    )
+
+
+def hole_normals_local() -> np.ndarray:
+    """Outward normals of the skin at the holes (pointing toward the worker)."""
+    p = hole_positions_local()
+    return p / np.linalg.norm(p, axis=1, keepdims=True)
+
+
+def _as_trimesh(mesh: object) -> trimesh.Trimesh:
+    assert isinstance(mesh, trimesh.Trimesh)
+    return mesh
+
+
+def _fuselage_section() -> trimesh.Trimesh:
+    arc = np.radians(np.linspace(-HOLE_ARC_DEG, HOLE_ARC_DEG, 49))
+    r_in, r_out = FUSELAGE_RADIUS_M, FUSELAGE_RADIUS_M + 0.02
+    ys = (-0.5 * FUSELAGE_LENGTH_M, 0.5 * FUSELAGE_LENGTH_M)
+    verts = []
+    for r in (r_in, r_out):
+        for y in ys:
+            verts += [(-r * math.cos(a), y, r * math.sin(a)) for a in arc]
+    verts_arr = np.array(verts)
+    n = len(arc)
+    faces = []
+
+    def idx(ring: int, k: int) -> int:
+        return ring * n + k
+
+    for k in range(n - 1):  # rings: 0 inner/y-, 1 inner/y+, 2 outer/y-, 3 outer/y+
+        for a, b in ((0, 1), (3, 2), (2, 0), (1, 3)):
+            faces += [
+                (idx(a, k), idx(b, k), idx(b, k + 1)),
+                (idx(a, k), idx(b, k + 1), idx(a, k + 1)),
+            ]
+    for k in (0, n - 1):
+        faces += [(idx(0, k), idx(2, k), idx(3, k)), (idx(0, k), idx(3, k), idx(1, k))]
+    return trimesh.Trimesh(verts_arr, np.array(faces), process=True)
+
+
+def _junction_holes() -> trimesh.Trimesh:
+    parts = []
+    for p, nrm in zip(hole_positions_local(), hole_normals_local(), strict=True):
+        disc = trimesh.creation.cylinder(radius=0.012, height=0.004, sections=16)
+        disc.apply_transform(trimesh.geometry.align_vectors([0, 0, 1], nrm))
+        disc.apply_translation(p + 0.004 * nrm)
+        parts.append(disc)
+    return _as_trimesh(trimesh.util.concatenate(parts))
+
+
+def _drill() -> trimesh.Trimesh:
+    """A pistol drill in the hand frame: grip at the origin, body and bit along the forearm (-z)."""
+    body = trimesh.creation.box(extents=[0.09, 0.07, 0.24])
+    body.apply_translation([0.0, 0.0, -0.10])
+    handle = trimesh.creation.box(extents=[0.05, 0.05, 0.10])
+    handle.apply_translation([0.0, 0.0, 0.02])
+    bit = trimesh.creation.cylinder(radius=0.004, height=0.08, sections=12)
+    bit.apply_translation([0.0, 0.0, -0.26])  # tip at -0.30 m = DRILL_TIP_FROM_GRIP_M
+    return _as_trimesh(trimesh.util.concatenate([body, handle, bit]))
+
+
+def _workbench() -> trimesh.Trimesh:
+    top = trimesh.creation.box(extents=[0.7, 1.2, 0.04])
+    top.apply_translation([0.0, 0.0, 0.88])
+    legs = []
+    for x in (-0.3, 0.3):
+        for y in (-0.55, 0.55):
+            leg = trimesh.creation.box(extents=[0.05, 0.05, 0.86])
+            leg.apply_translation([x, y, 0.43])
+            legs.append(leg)
+    return _as_trimesh(trimesh.util.concatenate([top, *legs]))
+
+
+BUILTIN_MESHES: dict[str, Callable[[], trimesh.Trimesh]] = {
+    "fuselage_section": _fuselage_section,
+    "fuselage_junction_holes": _junction_holes,
+    "drill": _drill,
+    "workbench": _workbench,
+}
+"""Built-in mesh name to its builder."""
+
+
+def builtin_mesh(name: str) -> trimesh.Trimesh:
+    """A built-in mesh by name.
+
+    Raises:
+        MeshError: Unknown name (the message lists the built-ins).
+    """
+    if name not in BUILTIN_MESHES:
+        raise MeshError(
+            f"unknown built-in mesh {name!r}; built-ins are {', '.join(BUILTIN_MESHES)}"
+        )
+    return BUILTIN_MESHES[name]()
+
+
+def check_mesh(mesh: trimesh.Trimesh, what: str) -> trimesh.Trimesh:
+    """Accept a mesh only if it has faces, finite vertices and at most :data:`MAX_MESH_FACES` faces."""
+    if len(mesh.faces) == 0 or len(mesh.vertices) == 0:
+        raise MeshError(f"{what}: the mesh is empty (no faces)")
+    if len(mesh.faces) > MAX_MESH_FACES:
+        raise MeshError(
+            f"{what}: {len(mesh.faces):,} faces; at most {MAX_MESH_FACES:,} are allowed"
+        )
+    if not np.all(np.isfinite(mesh.vertices)):
+        raise MeshError(f"{what}: the mesh has non-finite vertex coordinates")
+    if np.max(np.abs(mesh.vertices)) > 1e4:
+        raise MeshError(
+            f"{what}: vertices lie more than 10 km from the origin; is the unit metres?"
+        )
+    return mesh
+
+
+def load_mesh_bytes(data: bytes, file_type: str, what: str) -> trimesh.Trimesh:
+    """Parse mesh bytes (``stl``, ``obj``, ``glb`` or ``ply``) into one checked mesh.
+
+    Raises:
+        MeshError: Too large, unsupported type, unparsable, or not a usable mesh.
+    """
+    if len(data) > MAX_MESH_BYTES:
+        raise MeshError(
+            f"{what}: {len(data) / 2**20:.1f} MiB; at most {MAX_MESH_BYTES // 2**20} MiB are allowed"
+        )
+    file_type = file_type.lower().lstrip(".")
+    if f".{file_type}" not in MESH_SUFFIXES:
+        raise MeshError(
+            f"{what}: unsupported mesh type {file_type!r}; use one of {', '.join(MESH_SUFFIXES)}"
+        )
+    try:
+        loaded = trimesh.load(io.BytesIO(data), file_type=file_type, force="mesh", process=False)
+    except Exception as exc:  # trimesh raises many types for broken files
+        raise MeshError(
+            f"{what}: not a readable {file_type.upper()} mesh ({type(exc).__name__}: {exc})"
+        ) from exc
+    if not isinstance(loaded, trimesh.Trimesh):
+        raise MeshError(f"{what}: the file holds no triangle mesh")
+    return check_mesh(loaded, what)
+
+
+def resolve_inside(base_dir: Path, relative: str) -> Path:
+    """``base_dir / relative``, refusing absolute paths and paths that leave ``base_dir``.
+
+    Raises:
+        MeshError: The path is absolute or escapes the folder.
+    """
+    rel = Path(relative)
+    if rel.is_absolute() or relative.startswith(("/", "\\")) or ":" in relative:
+        raise MeshError(f"mesh path {relative!r} must be relative to the scenario's folder")
+    base = base_dir.resolve()
+    target = (base / rel).resolve()
+    if target != base and base not in target.parents:
+        raise MeshError(f"mesh path {relative!r} leaves the scenario's folder {base}")
+    return target
+
+
+def load_mesh_file(base_dir: Path, relative: str) -> trimesh.Trimesh:
+    """Load a mesh file named relative to ``base_dir`` (size-checked before it is read)."""
+    path = resolve_inside(base_dir, relative)
+    if not path.is_file():
+        raise MeshError(f"mesh file {relative!r} not found in {base_dir.resolve()}")
+    size = path.stat().st_size
+    if size > MAX_MESH_BYTES:
+        raise MeshError(
+            f"mesh file {relative!r}: {size / 2**20:.1f} MiB; at most {MAX_MESH_BYTES // 2**20} MiB"
+        )
+    return load_mesh_bytes(path.read_bytes(), path.suffix, f"mesh file {relative!r}")
