@@ -3,12 +3,16 @@
 Both solvers get the same 28-DOF human (free-flyer pelvis, nv = 34), the same start posture
 (standing neutral) and the same targets: the right hand at the forward kinematics of random
 in-limit upper-body postures (reachable by construction), both feet held in place (position
-and orientation), the left hand and head held in place at lower priority or cost, and a
-posture regularisation. Each solver iterates from the neutral posture until the hand is within
-``TOL_M`` and the feet within ``TOL_M`` / ``TOL_RAD`` (or gives up), and we time whole solves
-and single iterations. pink uses its default configuration limits, daqp, ``dt = 1`` and
-Levenberg-Marquardt damping; its costs mirror our priorities (feet 100, hand 1, holds 0.1,
-posture 1e-3).
+and orientation) and a posture regularisation. Two task sets are run:
+
+- ``feet+hand``: the above (what the assessment pipeline uses, apart from its balance task);
+- ``feet+hand+holds``: the left hand and the head are also held in place, at lower priority
+  (ours) or lower cost (pink).
+
+Each solver iterates from the neutral posture until the hand is within ``TOL_M`` and the feet
+within ``TOL_M`` (or gives up), and we time whole solves and single iterations. pink uses its
+default configuration limits, daqp, ``dt = 1`` and Levenberg-Marquardt damping; its costs
+mirror our priorities (feet 100, hand 1, holds 0.1, posture 1e-3).
 
 Run: ``.venv/bin/python benchmarks/bench_ik.py [--targets N]``.
 """
@@ -49,10 +53,13 @@ def make_targets(human: HumanModel, n: int, seed: int) -> list[np.ndarray]:
     return out
 
 
-def run_ours(human: HumanModel, targets: list[np.ndarray]) -> dict[str, np.ndarray]:
+def run_ours(human: HumanModel, targets: list[np.ndarray], holds: bool) -> dict[str, np.ndarray]:
     q0 = human.q_neutral()
     opts = IKOptions(
-        position_tolerance_m=TOL_M, orientation_tolerance_rad=TOL_RAD, max_iterations=MAX_ITERS
+        position_tolerance_m=TOL_M,
+        orientation_tolerance_rad=TOL_RAD,
+        max_iterations=MAX_ITERS,
+        hold_hands_and_head=holds,
     )
     for p in targets[:5]:
         solve_ik(human, q0, {"right_hand": p}, opts)
@@ -72,7 +79,7 @@ def run_ours(human: HumanModel, targets: list[np.ndarray]) -> dict[str, np.ndarr
     }
 
 
-def run_pink(human: HumanModel, targets: list[np.ndarray]) -> dict[str, np.ndarray]:
+def run_pink(human: HumanModel, targets: list[np.ndarray], holds: bool) -> dict[str, np.ndarray]:
     model = human.model
     q0 = human.q_neutral()
     data0 = model.createData()
@@ -90,7 +97,7 @@ def run_pink(human: HumanModel, targets: list[np.ndarray]) -> dict[str, np.ndarr
             t = FrameTask(foot, position_cost=100.0, orientation_cost=100.0)
             t.set_target(placement(foot))
             tasks.append(t)
-        for held in ("left_hand", "head"):
+        for held in ("left_hand", "head") if holds else ():
             t = FrameTask(held, position_cost=0.1, orientation_cost=0.0)
             t.set_target(placement(held))
             tasks.append(t)
@@ -152,17 +159,21 @@ def main() -> None:
     print(
         f"IK benchmark: {args.targets} reachable right-hand targets, tolerance {TOL_M * 1e3} mm; {machine_line()}"
     )
-    ours = run_ours(human, targets)
-    theirs = run_pink(human, targets)
-    report("ours", ours)
-    report("pink", theirs)
-    ratio_solve = np.median(theirs["time"]) / np.median(ours["time"])
-    ratio_iter = np.median(theirs["time"] / theirs["iters"]) / np.median(
-        ours["time"] / ours["iters"]
-    )
-    print(
-        f"ratio pink/ours: per solve {ratio_solve:.1f}x, per iteration {ratio_iter:.1f}x (aim: >= 5x per solve)"
-    )
+    for holds in (False, True):
+        label = "feet+hand+holds" if holds else "feet+hand"
+        print(f"-- {label}")
+        ours = run_ours(human, targets, holds)
+        theirs = run_pink(human, targets, holds)
+        report("ours", ours)
+        report("pink", theirs)
+        ratio_solve = np.median(theirs["time"]) / np.median(ours["time"])
+        ratio_iter = np.median(theirs["time"] / theirs["iters"]) / np.median(
+            ours["time"] / ours["iters"]
+        )
+        print(
+            f"ratio pink/ours ({label}): per solve {ratio_solve:.1f}x, per iteration "
+            f"{ratio_iter:.1f}x (aim: >= 5x per solve at equal accuracy)"
+        )
 
 
 if __name__ == "__main__":
