@@ -1,7 +1,8 @@
 """Parameter tables (CSV with source and confidence columns) and the documented defaults.
 
 Files live in the top-level ``assets/data`` directory shipped with the wheel:
-``fatigue_parameters.csv`` (model parameters) and ``population_anthropometry.csv`` (ANSUR II).
+``fatigue_parameters.csv`` (model parameters) and ``ansur2_population.csv`` (ANSUR II, shared
+with the human model).
 Every row carries a ``source`` and a ``confidence`` tag (P/S/C/D/U as in biomech-data.md, or
 ``paper`` / ``assumption``), so a user interface can show which numbers are assumptions.
 """
@@ -17,7 +18,7 @@ from .errors import UnknownParameterError
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "assets" / "data"
 FATIGUE_PARAMETERS_CSV = DATA_DIR / "fatigue_parameters.csv"
-ANTHROPOMETRY_CSV = DATA_DIR / "population_anthropometry.csv"
+ANTHROPOMETRY_CSV = DATA_DIR / "ansur2_population.csv"
 
 
 class Parameter(NamedTuple):
@@ -40,7 +41,7 @@ class Parameter(NamedTuple):
 
 
 class AnthropometryRow(NamedTuple):
-    """One row of ``population_anthropometry.csv``."""
+    """One ANSUR II row (stature in mm, mass in kg)."""
 
     population: str
     variable: str
@@ -93,20 +94,27 @@ def get_parameter(model: str, joint: str, parameter: str) -> Parameter:
 
 @lru_cache(maxsize=1)
 def load_anthropometry() -> tuple[AnthropometryRow, ...]:
-    """Read every row of ``population_anthropometry.csv``."""
+    """ANSUR II stature (mm) and mass (kg) per sex, from ``ansur2_population.csv``.
+
+    The table is shared with the human model (which reads stature in metres); populations are
+    named ``ansur2_<sex>`` here and stature is converted to millimetres.
+    """
+    rows = []
     with ANTHROPOMETRY_CSV.open(newline="", encoding="utf-8") as fh:
-        return tuple(
-            AnthropometryRow(
-                population=row["population"],
-                variable=row["variable"],
-                mean=float(row["mean"]),
-                sd=float(row["sd"]),
-                unit=row["unit"],
-                source=row["source"],
-                confidence=row["confidence"],
+        for row in csv.DictReader(fh):
+            scale = 1000.0 if row["unit"] == "m" else 1.0
+            rows.append(
+                AnthropometryRow(
+                    population=f"ansur2_{row['sex']}",
+                    variable=row["variable"],
+                    mean=float(row["mean"]) * scale,
+                    sd=float(row["sd"]) * scale,
+                    unit="mm" if row["unit"] == "m" else row["unit"],
+                    source=row["source"],
+                    confidence=row["confidence"],
+                )
             )
-            for row in csv.DictReader(fh)
-        )
+    return tuple(rows)
 
 
 def get_anthropometry(population: str, variable: str) -> AnthropometryRow:
