@@ -41,6 +41,22 @@ from .schedule import Schedule
 FloatArray = NDArray[np.float64]
 
 L_DEFAULT_PER_S = 10.0
+_EXPM_CACHE: dict[tuple[bytes, float], FloatArray] = {}
+_EXPM_CACHE_MAX = 4096
+
+
+def _expm_step(system: FloatArray, h: float) -> FloatArray:
+    """``expm(system * h)``, memoised: cycles repeat the same segments and sample steps."""
+    key = (system.tobytes(), float(h))
+    hit = _EXPM_CACHE.get(key)
+    if hit is None:
+        if len(_EXPM_CACHE) >= _EXPM_CACHE_MAX:
+            _EXPM_CACHE.clear()
+        hit = _EXPM_CACHE[key] = expm(system * h)
+        hit.setflags(write=False)
+    return hit
+
+
 MAX_DETECTION_STEP_S = 1.0
 
 
@@ -152,7 +168,7 @@ class ThreeCompartmentModel:
                 endurance = t
             n_steps = max(1, math.ceil(dur / MAX_DETECTION_STEP_S))
             h = dur / n_steps
-            props = {lim: expm(systems[lim] * h) for lim in (False, True)}
+            props = {lim: _expm_step(systems[lim], h) for lim in (False, True)}
             seg_end = t + dur
             piece_t0, piece_x0 = t, x.copy()
             for i in range(n_steps):
@@ -209,7 +225,7 @@ class ThreeCompartmentModel:
             if idx.size > 3 and np.allclose(steps, steps[0], rtol=1e-9, atol=1e-12):
                 # evenly spaced samples: x_{k+1} = expm(A h) x_k, two exponentials per piece
                 x = expm(p.system * tau[0]) @ p.x0
-                step = expm(p.system * steps[0])
+                step = _expm_step(p.system, float(steps[0]))
                 for k, i in enumerate(idx):
                     if k:
                         x = step @ x
