@@ -15,6 +15,8 @@ from .model import HumanModel as HumanModel
 from .model import SegmentBody as SegmentBody
 from .posture import Posture as Posture
 from .segments import BodyDimensions as BodyDimensions
+from .strength import JointStrengthModel as JointStrengthModel
+from .strength import StrengthEstimate as StrengthEstimate
 
 __all__ = [
     "Anthropometry",
@@ -27,6 +29,8 @@ __all__ = [
     "InvalidLoadError",
     "InvalidPostureError",
     "InvalidTargetError",
+    "JointStrengthModel",
     "Posture",
     "SegmentBody",
+    "StrengthEstimate",
 ]
