@@ -14,7 +14,10 @@ choice MyoSuite makes; an implementation choice). ``F``, ``R`` and ``L`` are per
 **Integration method.** Both controller branches are *affine* in the state, and the controller
 is continuous across the switching surface ``g = M_R + M_A - TL = 0``. Each constant-load
 segment is therefore solved exactly with the matrix exponential of the augmented 4x4 system
-(``scipy.linalg.expm``), stepping at most 1 s at a time only to *detect* a sign change of ``g``;
+(``scipy.linalg.expm``), stepping at most 5 s at a time only to *detect* a sign change of
+``g`` (within one regime ``g = 1 - M_F - TL`` has at most one extremum per segment, so a sign
+change cannot hide between two checks except inside the sub-second M_A transient, which 1 s
+steps would miss as well);
 a detected crossing is located with Brent's method on the exact solution (xtol 1e-12 s) and the
 branch is switched there. The result is exact up to round-off (no truncation error), which the
 tests check against ``solve_ivp(Radau, rtol=1e-10)`` on the raw switching equations.
@@ -57,7 +60,7 @@ def _expm_step(system: FloatArray, h: float) -> FloatArray:
     return hit
 
 
-MAX_DETECTION_STEP_S = 1.0
+MAX_DETECTION_STEP_S = 5.0
 
 
 class _Piece(NamedTuple):

@@ -107,16 +107,16 @@ def _torque_grid(
     torque = np.zeros((3, 3))
     reach = np.ones((3, 3), dtype=bool)
     for i, row in enumerate(grid):
-        for j, anthro in enumerate(row):
-            human = human_for(anthro)
+        # lengths depend on stature only, so the mean-mass body of a stature level warm-starts
+        # the light and heavy ones (their postures differ only through the balance target)
+        previous: np.ndarray | None = None
+        for j in (1, 0, 2):
+            human = human_for(row[j])
+            start = _scaled_start(human, worker_q) if previous is None else previous
             posture = resolve_posture(
-                human,
-                scenario.task,
-                scenario.posture,
-                _scaled_start(human, worker_q),
-                loads,
-                GRID_IK_OPTIONS,
+                human, scenario.task, scenario.posture, start, loads, GRID_IK_OPTIONS
             )
+            previous = posture.q
             if posture.ik is not None:
                 reach[i, j] = posture.ik.position_error_m <= UNREACHED_M
             static = static_analysis(human, posture.q, loads, data=human.thread_data())
