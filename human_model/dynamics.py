@@ -47,6 +47,8 @@ __all__ = [
     "HandLoad",
     "JointTorques",
     "StaticAnalysis",
+    "add_world_force",
+    "share_ground_wrench",
     "static_analysis",
     "static_joint_torques",
 ]
@@ -134,40 +136,62 @@ class StaticAnalysis:
         return self.com_inside_support
 
 
-def _add_world_force(
-    model: pin.Model,
+def add_world_force(
     data: pin.Data,
-    fext: list,
+    fext: list | pin.StdVec_Force,
     joint: int,
     point: np.ndarray,
     f: np.ndarray,
     m: np.ndarray,
 ) -> None:
-    """Add force ``f`` at world ``point`` plus a couple ``m`` to joint ``joint``'s body."""
+    """Add force ``f`` at world ``point`` plus a couple ``m`` to joint ``joint``'s body.
+
+    The world wrench about the origin is ``(f, m + point x f)``; it is moved into the joint
+    frame with ``oMi[joint].actInv``.
+    """
     world = pin.Force(f, m + np.cross(point, f))
     fext[joint] = fext[joint] + data.oMi[joint].actInv(world)
 
 
+def share_ground_wrench(
+    base_rot: np.ndarray, base_pos: np.ndarray, base_rows: np.ndarray, points: np.ndarray
+) -> np.ndarray:
+    """Foot wrenches ``(N, 2, 6)`` [force; moment about the sole point], world axes.
+
+    Vectorised over N frames. Per frame, the ground wrench ``(F, M)`` (world axes, about the
+    origin) comes from the six base rows ``base_rows`` (the free flyer's local frame, pose
+    ``base_rot``, ``base_pos``); the centre of pressure ``c = (-M_y, M_x) / F_z`` gives the share
+    ``s = clip((c - p_L).(p_R - p_L) / |p_R - p_L|^2, 0, 1)`` (0.5 when ``F_z <= 0``); forces
+    ``(s, 1 - s) F``; moments ``(s, 1 - s) (M - sum p x f)``. ``points[:, 0]`` is the right sole
+    point, ``points[:, 1]`` the left.
+    """
+    force = np.einsum("nij,nj->ni", base_rot, base_rows[:, :3])
+    moment = np.einsum("nij,nj->ni", base_rot, base_rows[:, 3:]) + np.cross(base_pos, force)
+    p_r, p_l = points[:, 0], points[:, 1]
+    fz = force[:, 2]
+    standing = fz > 1e-9
+    safe_fz = np.where(standing, fz, 1.0)
+    cop = np.stack([-moment[:, 1] / safe_fz, moment[:, 0] / safe_fz], axis=1)
+    line = p_r[:, :2] - p_l[:, :2]
+    denom = np.maximum(np.einsum("ni,ni->n", line, line), 1e-12)
+    s = np.clip(np.einsum("ni,ni->n", cop - p_l[:, :2], line) / denom, 0.0, 1.0)
+    s = np.where(standing, s, 0.5)
+    shares = np.stack([s, 1.0 - s], axis=1)
+    forces = shares[:, :, None] * force[:, None, :]
+    rest = moment - np.cross(p_r, forces[:, 0]) - np.cross(p_l, forces[:, 1])
+    moments = shares[:, :, None] * rest[:, None, :]
+    return np.concatenate([forces, moments], axis=2)
+
+
 def _foot_reactions(human: HumanModel, data: pin.Data, base_rows: np.ndarray) -> list[FootReaction]:
     """Share the ground wrench between the feet (lever rule, friction and free moments ~ load)."""
-    total = data.oMi[1].act(pin.Force(base_rows[:3], base_rows[3:]))  # world axes, about the origin
-    force, moment = np.array(total.linear), np.array(total.angular)
-    points = [data.oMf[human.frame_id(f)].translation.copy() for f in FOOT_EFFECTORS]
-    p_r, p_l = points
-    fz = force[2]
-    if fz > 1e-9:
-        cop = np.array([-moment[1] / fz, moment[0] / fz])
-        line = p_r[:2] - p_l[:2]
-        s = float(np.clip((cop - p_l[:2]) @ line / max(float(line @ line), 1e-12), 0.0, 1.0))
-    else:  # nothing to stand on: share evenly
-        s = 0.5
-    shares = (s, 1.0 - s)
-    forces = [np.array([share * force[0], share * force[1], share * fz]) for share in shares]
-    # what the forces leave of the moment is carried by the feet, in proportion to their load
-    rest = moment - sum((np.cross(p, f) for p, f in zip(points, forces, strict=True)), np.zeros(3))
+    points = np.array([[data.oMf[human.frame_id(f)].translation for f in FOOT_EFFECTORS]])
+    wrench = share_ground_wrench(
+        data.oMi[1].rotation[None], data.oMi[1].translation[None], base_rows[None], points
+    )[0]
     return [
-        FootReaction(name, p, f, share * rest)
-        for name, p, f, share in zip(FOOT_EFFECTORS, points, forces, shares, strict=True)
+        FootReaction(name, points[0, k].copy(), wrench[k, :3].copy(), wrench[k, 3:].copy())
+        for k, name in enumerate(FOOT_EFFECTORS)
     ]
 
 
@@ -208,11 +232,11 @@ def static_analysis(
         fid = human.frame_id(load.effector)
         joint = model.frames[fid].parentJoint
         grip = data.oMf[fid]
-        _add_world_force(model, data, fext, joint, grip.translation, -load.force, -load.moment)
+        add_world_force(data, fext, joint, grip.translation, -load.force, -load.moment)
         if load.mass_kg > 0.0:
             tool_com = grip.act(load.com_offset)
             weight = np.array([0.0, 0.0, -load.mass_kg * gravity])
-            _add_world_force(model, data, fext, joint, tool_com, weight, np.zeros(3))
+            add_world_force(data, fext, joint, tool_com, weight, np.zeros(3))
     tau = np.array(pin.rnea(model, data, q, np.zeros(model.nv), np.zeros(model.nv), fext))
     lumbar = human.joint_id(LUMBAR_DOF)
     low_back_moment = data.oMi[lumbar].rotation @ np.array(data.f[lumbar].angular)

@@ -109,13 +109,21 @@ def population_result(
     )
     subgroups: tuple[SubgroupResult, ...] = ()
     if spec.subgroups:
+        # mean - 2 SD can be <= 0 for widely spread (placeholder) strength rows: the weak level
+        # is then held at 5 % of the mean, and its z says so
+        z_weak = (
+            max(-2.0, (0.05 * strength.mean - strength.mean) / strength.sd)
+            if strength.sd > 0
+            else -2.0
+        )
+        strength_levels = FactorLevels(names=STRENGTH_LEVELS.names, z=(z_weak, 0.0, 2.0))
         table = factorial_subgroups(
             template,
             pop,
             required_torque_Nm=grid.torque_Nm,
             height=HEIGHT_LEVELS,
             weight=WEIGHT_LEVELS,
-            strength=STRENGTH_LEVELS,
+            strength=strength_levels,
             fatigue_resistance=M_LEVELS,
             R_per_min=R_per_min,
         )

@@ -7,9 +7,11 @@ import pytest
 
 from app.pipeline import AssessOptions, assess
 from app.pipeline.assessment import task_loads
+from app.pipeline.population import TorqueGrid, population_result
 from app.pipeline.worker import human_for, resolve_worker
 from app.scenario import load_scenario, parse_scenario_text
-from fatigue import MaFatigueModel, Schedule
+from app.scenario.schema import CyclesSchedule, PopulationSpec
+from fatigue import MaFatigueModel, Schedule, TruncatedNormal
 from human_model.dynamics import static_analysis
 from human_model.strength import JointStrengthModel, percent_capable
 
@@ -181,3 +183,25 @@ def test_json_document_has_the_documented_keys(result):
     ) == 81
     assert {"moment_Nm", "compression_N"} <= set(doc["low_back"])
     assert {"com_m", "inside_support"} <= set(doc["balance"])
+
+
+def test_subgroups_with_a_widely_spread_strength_keep_the_weak_level_positive():
+    grid = TorqueGrid(
+        sex="male",
+        stature_m=np.array([1.62, 1.76, 1.89]),
+        mass_kg=np.array([57.0, 85.5, 114.0]),
+        torque_Nm=np.full((3, 3), 20.0),
+        reach_ok=np.ones((3, 3), dtype=bool),
+    )
+    res = population_result(
+        grid,
+        "lumbar",
+        "waist_flexion",
+        TruncatedNormal(60.0, 40.0),
+        TruncatedNormal(1.32, 0.62),
+        0.1,
+        CyclesSchedule(n_cycles=2, work_s=30.0, rest_s=10.0),
+        PopulationSpec(n_workers=100),
+    )
+    weak = [s for s in res.subgroups if s.strength == "Weak"]
+    assert weak and all(s.strength_Nm == pytest.approx(3.0) for s in weak)  # 5 % of the mean

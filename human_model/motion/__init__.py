@@ -1,0 +1,38 @@
+"""Recorded motion: joint-angle CSV, BVH motion capture, retargeting and analysis over time.
+
+* :class:`JointTrajectory`: angles (N, 28) over time, optional pelvis placement.
+* :func:`read_joint_csv` / :func:`write_joint_csv`: the joint-angle CSV (exact round trip).
+* :func:`parse_bvh` / :func:`format_bvh`: BVH files; :func:`retarget_bvh` maps them onto the
+  model by matching joint centres with damped least squares.
+* :func:`torque_series`, :func:`quasi_static_check`, :func:`motion_fatigue`: torques,
+  the quasi-static criterion and fatigue of a recording repeated in cycles.
+
+See docs/motion.md.
+"""
+
+from .analysis import MotionFatigue as MotionFatigue
+from .analysis import QuasiStaticCheck as QuasiStaticCheck
+from .analysis import ma_capacity_series as ma_capacity_series
+from .analysis import motion_fatigue as motion_fatigue
+from .analysis import motion_schedule as motion_schedule
+from .analysis import quasi_static_check as quasi_static_check
+from .analysis import relative_load_series as relative_load_series
+from .analysis import tcc_capacity_series as tcc_capacity_series
+from .analysis import torque_series as torque_series
+from .bvh import BvhJoint as BvhJoint
+from .bvh import BvhMotion as BvhMotion
+from .bvh import bvh_to_model_axes as bvh_to_model_axes
+from .bvh import format_bvh as format_bvh
+from .bvh import parse_bvh as parse_bvh
+from .csv_io import read_joint_csv as read_joint_csv
+from .csv_io import write_joint_csv as write_joint_csv
+from .errors import InvalidTrajectoryError as InvalidTrajectoryError
+from .errors import JointLimitError as JointLimitError
+from .errors import MotionError as MotionError
+from .errors import MotionFileError as MotionFileError
+from .errors import SkeletonMappingError as SkeletonMappingError
+from .retarget import LandmarkError as LandmarkError
+from .retarget import RetargetOptions as RetargetOptions
+from .retarget import RetargetResult as RetargetResult
+from .retarget import retarget_bvh as retarget_bvh
+from .trajectory import JointTrajectory as JointTrajectory
