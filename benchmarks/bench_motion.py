@@ -27,14 +27,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from benchmarks._stats import machine_line, summary, time_calls  # noqa: E402
 from fatigue import ThreeCompartmentModel  # noqa: E402
+from fatigue.series import (  # noqa: E402
+    ma_capacity_series,
+    relative_load_series,
+    tcc_capacity_series,
+)
 from human_model import Anthropometry, HumanModel  # noqa: E402
 from human_model.dynamics import HandLoad  # noqa: E402
 from human_model.motion import (  # noqa: E402
     JointTrajectory,
-    ma_capacity_series,
     quasi_static_check,
-    relative_load_series,
-    tcc_capacity_series,
     torque_series,
 )
 from human_model.motion.bvh_synth import synthetic_motion  # noqa: E402

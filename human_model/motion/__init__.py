@@ -4,20 +4,14 @@
 * :func:`read_joint_csv` / :func:`write_joint_csv`: the joint-angle CSV (exact round trip).
 * :func:`parse_bvh` / :func:`format_bvh`: BVH files; :func:`retarget_bvh` maps them onto the
   model by matching joint centres with damped least squares.
-* :func:`torque_series`, :func:`quasi_static_check`, :func:`motion_fatigue`: torques,
-  the quasi-static criterion and fatigue of a recording repeated in cycles.
+* :func:`torque_series`, :func:`quasi_static_check`: torques and the quasi-static criterion;
+  fatigue of a recording repeated in cycles is :mod:`fatigue.series`.
 
 See docs/motion.md.
 """
 
-from .analysis import MotionFatigue as MotionFatigue
 from .analysis import QuasiStaticCheck as QuasiStaticCheck
-from .analysis import ma_capacity_series as ma_capacity_series
-from .analysis import motion_fatigue as motion_fatigue
-from .analysis import motion_schedule as motion_schedule
 from .analysis import quasi_static_check as quasi_static_check
-from .analysis import relative_load_series as relative_load_series
-from .analysis import tcc_capacity_series as tcc_capacity_series
 from .analysis import torque_series as torque_series
 from .bvh import BvhJoint as BvhJoint
 from .bvh import BvhMotion as BvhMotion

@@ -3,18 +3,20 @@ import math
 import numpy as np
 import pytest
 
-from fatigue import MaFatigueModel, ThreeCompartmentModel
+from fatigue import FatigueInputError, MaFatigueModel, ThreeCompartmentModel
+from fatigue.series import (
+    ma_capacity_series,
+    motion_fatigue,
+    motion_schedule,
+    relative_load_series,
+    tcc_capacity_series,
+)
 from human_model.dynamics import HandLoad, static_joint_torques
 from human_model.errors import InvalidLoadError, InvalidPostureError
 from human_model.motion import (
     JointTrajectory,
     MotionError,
-    ma_capacity_series,
-    motion_fatigue,
-    motion_schedule,
     quasi_static_check,
-    relative_load_series,
-    tcc_capacity_series,
     torque_series,
 )
 from human_model.motion.bvh_synth import synthetic_motion
@@ -151,9 +153,9 @@ def test_relative_load_caps_overloads_with_a_warning():
     f, warnings = relative_load_series(np.array([10.0, -50.0, 200.0]), 100.0)
     assert np.allclose(f[:2], [0.1, 0.5]) and f[2] < 1.0
     assert "exceeds the strength in 1 samples" in warnings[0]
-    with pytest.raises(MotionError, match="strength_Nm must be finite and > 0"):
+    with pytest.raises(FatigueInputError, match="strength_Nm must be finite and > 0"):
         relative_load_series(np.ones(3), 0.0)
-    with pytest.raises(MotionError, match="n_cycles must be an integer >= 1"):
+    with pytest.raises(FatigueInputError, match="n_cycles must be an integer >= 1"):
         motion_schedule(np.arange(3.0), np.zeros(3), 0)
-    with pytest.raises(MotionError, match="rest_s must be"):
+    with pytest.raises(FatigueInputError, match="rest_s must be"):
         motion_schedule(np.arange(3.0), np.zeros(3), 2, -1.0)

@@ -1,0 +1,311 @@
+r"""Fatigue under a sampled, time-varying load, and a recording repeated in cycles.
+
+The relative load ``f = |tau| / strength`` per sample is held constant over each sample
+interval (zero-order hold, as :meth:`fatigue.Schedule.from_samples`; ``f = 0`` is rest). The Ma
+model is solved exactly per interval (``C <- C exp(-k f dt)`` in work,
+``C <- 1 - (1 - C) exp(-R dt)`` in rest); the three-compartment model is integrated interval by
+interval with exact matrix exponentials of its affine regimes, batched over intervals
+(:func:`tcc_capacity_series`; regime switches at sample boundaries, checked against
+:class:`fatigue.ThreeCompartmentModel`, which locates them exactly but is slower for
+thousands of samples). Repeating the recording in cycles with rests builds the schedule by
+concatenation (recording, rest, recording, ...).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import FatigueInputError
+from .ma_model import MaFatigueModel
+from .schedule import RestSegment, Schedule, concatenate
+from .three_compartment import ThreeCompartmentModel
+
+SECONDS_PER_MINUTE = 60.0
+MAX_RELATIVE_LOAD = 0.999
+"""Relative loads at or above strength are capped here (the fatigue models need f < 1)."""
+
+
+def relative_load_series(
+    torque_Nm: np.ndarray, strength_Nm: float | np.ndarray
+) -> tuple[np.ndarray, list[str]]:
+    """``f = |tau| / strength`` per sample, capped at :data:`MAX_RELATIVE_LOAD` with a warning.
+
+    Args:
+        torque_Nm: (N,) or (N, k) torques.
+        strength_Nm: Strength per column (scalar or (k,)), > 0.
+
+    Raises:
+        FatigueInputError: Non-finite torques, or a strength that is not finite and > 0.
+    """
+    tau = np.asarray(torque_Nm, dtype=float)
+    strength = np.asarray(strength_Nm, dtype=float)
+    if not np.all(np.isfinite(tau)):
+        raise FatigueInputError("torque_Nm must be finite")
+    if not np.all(np.isfinite(strength)) or np.any(strength <= 0.0):
+        raise FatigueInputError(f"strength_Nm must be finite and > 0 N*m, got {strength_Nm!r}")
+    f = np.abs(tau) / strength
+    warnings = []
+    over = f >= MAX_RELATIVE_LOAD
+    if over.any():
+        warnings.append(
+            f"the torque reaches or exceeds the strength in {int(over.sum())} samples (largest "
+            f"{f.max():.3g} x strength); capped at {MAX_RELATIVE_LOAD} for the fatigue models"
+        )
+    return np.minimum(f, MAX_RELATIVE_LOAD), warnings
+
+
+def motion_schedule(
+    t_s: np.ndarray, relative_load: np.ndarray, n_cycles: int = 1, rest_s: float = 0.0
+) -> Schedule:
+    """The recording as a schedule: zero-order hold per sample, repeated with rests.
+
+    ``n_cycles`` copies of :meth:`Schedule.from_samples` separated by ``rest_s`` of rest (no
+    rest after the last copy), joined with :func:`fatigue.schedule.concatenate`.
+
+    A ``rest_s`` of 0 joins the copies back to back.
+
+    Raises:
+        FatigueInputError: ``n_cycles`` is not an integer >= 1, or ``rest_s`` is negative or not
+            finite.
+    """
+    if isinstance(n_cycles, bool) or not isinstance(n_cycles, int) or n_cycles < 1:
+        raise FatigueInputError(f"n_cycles must be an integer >= 1, got {n_cycles!r}")
+    if not math.isfinite(rest_s) or rest_s < 0.0:
+        raise FatigueInputError(f"rest_s must be a finite number >= 0 s, got {rest_s!r}")
+    one = Schedule.from_samples(t_s, relative_load)
+    parts = []
+    for i in range(n_cycles):
+        parts.append(one)
+        if rest_s > 0.0 and i < n_cycles - 1:
+            parts.append(Schedule(segments=(RestSegment(duration_s=rest_s),)))
+    return concatenate(parts)
+
+
+def _interval_arrays(
+    t_s: np.ndarray, relative_load: np.ndarray, n_cycles: int, rest_s: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(durations (M,), loads (M, k)) of the cycled zero-order-hold schedule."""
+    dt = np.diff(t_s)
+    f = relative_load[:-1]
+    durations, loads = [], []
+    for i in range(n_cycles):
+        durations.append(dt)
+        loads.append(f)
+        if rest_s > 0.0 and i < n_cycles - 1:
+            durations.append(np.array([rest_s]))
+            loads.append(np.zeros((1, f.shape[1])))
+    return np.concatenate(durations), np.concatenate(loads)
+
+
+def ma_capacity_series(
+    t_s: np.ndarray,
+    relative_load: np.ndarray,
+    k_per_min: float | np.ndarray,
+    R_per_min: float | np.ndarray,
+    n_cycles: int = 1,
+    rest_s: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Ma capacity at every interval boundary and endurance, exact per sample interval.
+
+    The same numbers as ``MaFatigueModel(k, R).simulate(motion_schedule(...), times)`` and
+    ``.endurance_s(...)``, for many joints at once (one column per joint).
+
+    Args:
+        t_s: (N,) sample times, strictly increasing.
+        relative_load: (N,) or (N, k) relative loads in [0, 1); 0 is rest.
+        k_per_min: Fatigue rate per column, 1/min.
+        R_per_min: Recovery rate per column, 1/min.
+        n_cycles: Repetitions of the recording.
+        rest_s: Rest between repetitions, seconds.
+
+    Returns:
+        (times (M + 1,), capacity (M + 1, k), endurance_s (k,), ``inf`` when never reached);
+        for a 1-D load, capacity has shape (M + 1,) and endurance_s shape (1,).
+    """
+    t = np.asarray(t_s, dtype=float)
+    f = np.asarray(relative_load, dtype=float)
+    squeeze = f.ndim == 1
+    f2 = f[:, None] if squeeze else f
+    if t.ndim != 1 or t.size < 2 or f2.shape[0] != t.size:
+        raise FatigueInputError(
+            f"t_s (N >= 2) and relative_load (N, ...) disagree: {t.shape}, {f.shape}"
+        )
+    if np.any(np.diff(t) <= 0) or np.any(f2 < 0) or np.any(f2 >= 1) or not np.all(np.isfinite(f2)):
+        raise FatigueInputError("t_s must increase strictly and relative_load lie in [0, 1)")
+    dur, loads = _interval_arrays(t, f2, n_cycles, rest_s)
+    k = np.broadcast_to(np.asarray(k_per_min, dtype=float), f2.shape[1:])
+    R = np.broadcast_to(np.asarray(R_per_min, dtype=float), f2.shape[1:])
+    dt_min = dur / SECONDS_PER_MINUTE
+    work = loads > 0.0
+    decay = np.where(work, np.exp(-k * loads * dt_min[:, None]), np.exp(-R * dt_min[:, None]))
+    add = np.where(work, 0.0, 1.0 - decay)
+    cap = np.empty((dur.size + 1, f2.shape[1]))
+    c = np.ones(f2.shape[1])
+    cap[0] = c
+    for i in range(dur.size):  # C <- a C + b (work: a = exp(-k f dt), b = 0; rest: 1 - a)
+        c = decay[i] * c + add[i]
+        cap[i + 1] = c
+    starts = np.concatenate(([0.0], np.cumsum(dur)))
+    c0 = cap[:-1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tau_min = np.where(c0 > loads, np.log(c0 / loads) / (k * loads), 0.0)
+    hit = work & (tau_min <= dt_min[:, None])
+    first = np.where(hit.any(axis=0), np.argmax(hit, axis=0), -1)
+    cols = np.arange(f2.shape[1])
+    endurance = np.where(
+        first >= 0, starts[first] + tau_min[first, cols] * SECONDS_PER_MINUTE, math.inf
+    )
+    if squeeze:
+        return starts, cap[:, 0], endurance[:1]
+    return starts, cap, endurance
+
+
+@dataclass(frozen=True)
+class MotionFatigue:
+    """Fatigue of one joint over a recording repeated in cycles."""
+
+    t_s: np.ndarray
+    """Times of the curves: every sample-interval boundary of the schedule, seconds."""
+    ma_capacity: np.ndarray
+    """Ma model capacity ``C(t)`` (exact per sample interval)."""
+    ma_endurance_s: float
+    """Ma model endurance (``inf`` if the schedule is completed)."""
+    tcc_capacity: np.ndarray | None
+    """Three-compartment capacity ``1 - M_F`` at ``t_s`` (None without a 3CC model)."""
+    tcc_endurance_s: float | None
+    """Three-compartment endurance (``inf`` if completed; None without a 3CC model)."""
+    schedule: Schedule
+    """The schedule both models ran on."""
+
+
+def motion_fatigue(
+    t_s: np.ndarray,
+    relative_load: np.ndarray,
+    ma: MaFatigueModel,
+    tcc: ThreeCompartmentModel | None = None,
+    *,
+    n_cycles: int = 1,
+    rest_s: float = 0.0,
+) -> MotionFatigue:
+    """Ma and (optionally) three-compartment fatigue of one joint over a cycled recording.
+
+    Args:
+        t_s: (N,) sample times.
+        relative_load: (N,) relative load of the joint (see :func:`relative_load_series`).
+        ma: Ma model with scalar ``k`` and ``R`` (its ``strength_Nm`` is not used).
+        tcc: Three-compartment model, or None to skip it.
+        n_cycles: Repetitions of the recording.
+        rest_s: Rest between repetitions, seconds.
+    """
+    f = np.asarray(relative_load, dtype=float)
+    if f.ndim != 1:
+        raise FatigueInputError(f"relative_load must be 1-D for one joint, got shape {f.shape}")
+    schedule = motion_schedule(t_s, f, n_cycles, rest_s)
+    times, cap, endurance = ma_capacity_series(t_s, f, ma.k_per_min, ma.R_per_min, n_cycles, rest_s)
+    tcc_cap = None
+    tcc_end = None
+    if tcc is not None:
+        _, tcc_cap, tcc_end = tcc_capacity_series(t_s, f, tcc, n_cycles, rest_s)
+    return MotionFatigue(times, cap, float(endurance[0]), tcc_cap, tcc_end, schedule)
+
+
+def _expm_batch(a: np.ndarray) -> np.ndarray:
+    """``expm`` of a stack (M, n, n): scaling and squaring with a degree-14 Taylor polynomial.
+
+    The stack is scaled by ``2^-s`` so that its largest infinity norm is <= 1/4, where the
+    Taylor remainder is below ``0.25^15 / 15! ~ 1e-21``; then squared ``s`` times.
+    """
+    norm = float(np.abs(a).sum(axis=-1).max()) if a.size else 0.0
+    s = max(0, math.ceil(math.log2(norm / 0.25))) if norm > 0.25 else 0
+    x = a / 2.0**s
+    eye = np.broadcast_to(np.eye(a.shape[-1]), a.shape)
+    out = eye + x
+    term = x
+    for k in range(2, 15):
+        term = term @ x / k
+        out = out + term
+    for _ in range(s):
+        out = out @ out
+    return out
+
+
+def _tcc_systems(F: float, Re: np.ndarray, L: float, TL: np.ndarray, limited: bool) -> np.ndarray:
+    """Augmented 4x4 matrices ``[[A, b], [0, 0]]`` of one 3CC regime, one per interval."""
+    m = TL.size
+    a = np.zeros((m, 4, 4))
+    if limited:  # C = L M_R
+        a[:, 0, 0] = -L
+        a[:, 0, 2] = Re
+        a[:, 1, 0] = L
+        a[:, 1, 1] = -F
+    else:  # C = L (TL - M_A)
+        a[:, 0, 1] = L
+        a[:, 0, 2] = Re
+        a[:, 0, 3] = -L * TL
+        a[:, 1, 1] = -(L + F)
+        a[:, 1, 3] = L * TL
+    a[:, 2, 1] = F
+    a[:, 2, 2] = -Re
+    return a
+
+
+def tcc_capacity_series(
+    t_s: np.ndarray,
+    relative_load: np.ndarray,
+    model: ThreeCompartmentModel,
+    n_cycles: int = 1,
+    rest_s: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray, float]:
+    r"""Three-compartment capacity ``1 - M_F`` at every interval boundary, and endurance.
+
+    The equations of :class:`fatigue.ThreeCompartmentModel` (3CC-r: ``Re = R`` in work,
+    ``R r`` in rest), integrated interval by interval with the exact propagator
+    ``x_{i+1} = expm(A_i dt_i) x_i`` of the affine regime in force at the interval's start
+    (:func:`_expm_batch` for all intervals at once). Unlike the package model, which locates
+    each regime switch inside an interval with Brent's method, the switch here happens at the
+    next sample boundary, so the curves agree with it to about ``L dt`` times the jump of
+    the controller's slope (tested: within 2e-3 at 30 Hz). Endurance is the first time
+    during work at which ``M_R + M_A < TL``, linearly interpolated inside its interval.
+
+    Returns:
+        (times (M + 1,), capacity (M + 1,), endurance_s or ``inf``).
+    """
+    t = np.asarray(t_s, dtype=float)
+    f = np.asarray(relative_load, dtype=float)
+    if f.ndim != 1 or t.shape != f.shape or t.size < 2:
+        raise FatigueInputError(
+            f"t_s and relative_load must be 1-D of equal length >= 2: {t.shape}, {f.shape}"
+        )
+    dur, loads2 = _interval_arrays(t, f[:, None], n_cycles, rest_s)
+    tl = loads2[:, 0]
+    work = tl > 0.0
+    re = np.where(work, model.R_per_s, model.R_per_s * model.r)
+    props = []
+    for limited in (False, True):
+        a = _tcc_systems(model.F_per_s, re, model.L_per_s, tl, limited) * dur[:, None, None]
+        short = dur <= 10.0 * float(np.median(dur))
+        p = np.empty_like(a)
+        p[short] = _expm_batch(a[short])
+        for j in np.flatnonzero(~short):  # long rests between cycles
+            p[j] = _expm_batch(a[j : j + 1])[0]
+        props.append(p)
+    free, lim = props
+    x = np.array([1.0, 0.0, 0.0, 1.0])
+    cap = np.empty(dur.size + 1)
+    cap[0] = 1.0
+    endurance = math.inf
+    starts = np.concatenate(([0.0], np.cumsum(dur)))
+    for i in range(dur.size):
+        g0 = x[0] + x[1] - tl[i]
+        x = (lim[i] if g0 < 0.0 else free[i]) @ x
+        cap[i + 1] = 1.0 - x[2]
+        if work[i] and math.isinf(endurance):
+            g1 = x[0] + x[1] - tl[i]
+            if g0 < 0.0:
+                endurance = float(starts[i])
+            elif g1 < 0.0:
+                endurance = float(starts[i] + dur[i] * g0 / (g0 - g1))
+    return starts, cap, endurance
