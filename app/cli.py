@@ -16,7 +16,7 @@ import sys
 import time
 from collections.abc import Sequence
 
-from human_model import Anthropometry, HumanModelError
+from human_model import HumanModelError
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -41,30 +41,35 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _serve_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scenario", help="starting study (default: the EADS drilling case)")
+    parser.add_argument("--studies", default="studies", help="folder for autosave, studies, meshes")
     parser.add_argument(
         "--host", default="127.0.0.1", help="interface to bind (default: loopback only)"
     )
     parser.add_argument("--port", type=int, default=8080)
-    parser.add_argument("--sex", default="male", choices=["male", "female"])
-    parser.add_argument("--stature-m", type=float, default=1.75)
-    parser.add_argument("--mass-kg", type=float, default=75.0)
+    parser.add_argument(
+        "--allow-origin",
+        action="append",
+        default=[],
+        help="extra page origin allowed to open the websocket (e.g. a reverse proxy's URL)",
+    )
 
 
 def _serve(args: argparse.Namespace) -> int:
-    # viser and Pinocchio load only for serve, so `cases` starts fast
-    from app.web.posture_viewer import start_posture_viewer  # noqa: PLC0415
-    from app.web.security import warn_if_exposed  # noqa: PLC0415
-    from human_model import HumanModel  # noqa: PLC0415
+    # viser loads only for serve, so the other subcommands start fast
+    from pathlib import Path  # noqa: PLC0415
 
+    from app.scenario import ScenarioError  # noqa: PLC0415
+    from app.web import run_server  # noqa: PLC0415
+
+    scenario = Path(args.scenario) if args.scenario else None
     try:
-        anthropometry = Anthropometry(sex=args.sex, stature_m=args.stature_m, mass_kg=args.mass_kg)
-    except ValueError as exc:
-        print(f"workstation-designer: invalid worker: {exc}", file=sys.stderr)
+        server = run_server(
+            scenario, Path(args.studies), args.host, args.port, allowed_origins=args.allow_origin
+        )
+    except ScenarioError as exc:
+        print(f"workstation-designer: invalid scenario:\n{exc}", file=sys.stderr)
         return 2
-    warn_if_exposed(args.host)
-    server, _viewer = start_posture_viewer(
-        HumanModel.from_anthropometry(anthropometry), args.host, args.port
-    )
     print(
         f"Workstation Designer at http://{args.host}:{server.get_port()} (Ctrl-C to stop)",
         flush=True,

@@ -1,0 +1,1 @@
+"""GUI panels of the designer, one module per panel."""

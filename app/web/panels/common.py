@@ -1,0 +1,112 @@
+"""What every panel shares: applying a validated edit, and not echoing our own GUI writes."""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import viser
+
+from app.scenario import Scenario
+
+from ..edits import InvalidEditError
+from ..state import StudyState
+
+
+@dataclass(frozen=True)
+class Field:
+    """A GUI input and how to read its value from a study (None: leave the input alone)."""
+
+    handle: Any
+    value: Callable[[Scenario], Any]
+
+
+def sync_fields(fields: list[Field], scenario: Scenario, previous: Scenario | None) -> None:
+    """Write the inputs whose study value changed since ``previous`` (all when None).
+
+    Inputs whose value did not change are left alone, so an edit another browser is making
+    to a different input at the same moment is never overwritten.
+    """
+    for field in fields:
+        new = field.value(scenario)
+        if new is None or (previous is not None and field.value(previous) == new):
+            continue
+        set_value(field.handle, new)
+
+
+Notify = Callable[[viser.ClientHandle | None, str, str], None]
+"""``notify(client, title, body)``: tell one browser (or every browser when None)."""
+
+
+class EditContext:
+    """Shared by the panels: the study state, notifications and the feedback-loop guard.
+
+    Writing ``handle.value`` from Python fires that handle's ``on_update`` synchronously in
+    the same thread; :meth:`syncing` marks such writes so callbacks ignore them.
+
+    Args:
+        state: The study.
+        notify: How to tell a browser that an edit was rejected.
+    """
+
+    def __init__(self, state: StudyState, notify: Notify) -> None:
+        self.state = state
+        self.notify = notify
+        self._local = threading.local()
+
+    @contextlib.contextmanager
+    def syncing(self) -> Iterator[None]:
+        """Within this block, GUI callbacks fired by our own writes do nothing."""
+        depth = getattr(self._local, "depth", 0)
+        self._local.depth = depth + 1
+        try:
+            yield
+        finally:
+            self._local.depth = depth
+
+    def is_syncing(self) -> bool:
+        """Whether the calling thread is writing GUI values itself."""
+        return getattr(self._local, "depth", 0) > 0
+
+    def apply(
+        self,
+        event: viser.GuiEvent | None,
+        edit: Callable[[Scenario], Scenario],
+        source: str,
+        field: Field | None = None,
+    ) -> bool:
+        """Apply a GUI edit; on a rejected value tell the sender and restore ``field``.
+
+        Returns:
+            Whether the study changed.
+        """
+        if self.is_syncing():
+            return False
+        try:
+            changed = self.state.update(edit, source) is not None
+        except InvalidEditError as exc:
+            client = event.client if event is not None else None
+            self.notify(client, "Value not accepted", str(exc))
+            self.restore(field)
+            return False
+        if not changed:
+            self.restore(field)  # e.g. clamped to the current value: show the clamped value
+        return changed
+
+    def restore(self, field: Field | None) -> None:
+        """Put one input back to the study's value."""
+        if field is None:
+            return
+        value = field.value(self.state.scenario)
+        if value is not None:
+            with self.syncing():
+                set_value(field.handle, value)
+
+
+def set_value(handle: Any, value: Any) -> None:
+    """Write a GUI value only when it differs (fewer messages, no needless callbacks)."""
+    if handle.value != value:
+        handle.value = value

@@ -1,0 +1,156 @@
+"""Study panel: save, save as, load, export JSON/CSV, reset, upload a workstation mesh."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import viser
+
+from app.export import dofs_csv, to_json_text
+from app.pipeline import Assessment
+from app.scenario import Scenario, ScenarioError
+
+from ..edits import InvalidEditError, with_object
+from ..studies import StudyFileError, StudyStore
+from ..uploads import MAX_UPLOAD_BYTES, UploadError, store_mesh_upload
+from .common import EditContext
+
+NO_STUDIES = "(no saved studies)"
+
+
+class StudyPanel:
+    """Study files; errors are shown to the browser that asked, the study is kept.
+
+    Args:
+        gui: Where to put it.
+        ctx: The edit context.
+        store: The studies folder.
+        initial: The study ``Reset`` returns to.
+        latest: Returns the newest assessment (for the exports), or None.
+        download: ``download(client, file_name, content)``.
+        on_imported: Called with the name of a newly imported workstation object.
+    """
+
+    def __init__(
+        self,
+        gui: viser.GuiApi,
+        ctx: EditContext,
+        store: StudyStore,
+        initial: Scenario,
+        latest: Callable[[], Assessment | None],
+        download: Callable[[viser.ClientHandle | None, str, bytes], None],
+        on_imported: Callable[[str], None],
+    ) -> None:
+        self.ctx = ctx
+        self.store = store
+        self.initial = initial
+        self.latest = latest
+        self.download = download
+        self.on_imported = on_imported
+        self.current_file: str | None = None
+        self.status = gui.add_markdown(f"Autosave: `{store.autosave_path}`")
+        self.save = gui.add_button("Save")
+        self.name = gui.add_text("Save as name", initial_value="my study")
+        self.save_as = gui.add_button("Save as")
+        self.studies = gui.add_dropdown("Saved studies", (NO_STUDIES,))
+        self.load = gui.add_button("Load")
+        self.upload_study = gui.add_upload_button("Load a study file", mime_type="application/json")
+        self.export_json = gui.add_button("Export assessment JSON")
+        self.export_csv = gui.add_button("Export DOF table CSV")
+        self.reset = gui.add_button("Reset study", color="red")
+        self.upload_mesh = gui.add_upload_button(
+            "Import mesh (STL, OBJ, GLB, PLY)", hint=f"at most {MAX_UPLOAD_BYTES // 2**20} MiB"
+        )
+        self.save.on_click(self._save)
+        self.save_as.on_click(self._save_as)
+        self.load.on_click(self._load)
+        self.upload_study.on_upload(self._upload_study)
+        self.export_json.on_click(self._export_json)
+        self.export_csv.on_click(self._export_csv)
+        self.reset.on_click(self._reset)
+        self.upload_mesh.on_upload(self._upload_mesh)
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Refresh the list of saved studies."""
+        names = tuple(self.store.list_studies()) or (NO_STUDIES,)
+        if tuple(self.studies.options) != names:
+            self.studies.options = names
+
+    def _say(self, client: viser.ClientHandle | None, title: str, body: str) -> None:
+        self.ctx.notify(client, title, body)
+
+    def _save_to(self, client: viser.ClientHandle | None, name: str) -> Path | None:
+        try:
+            path = self.store.save_as(self.ctx.state.scenario, name)
+        except StudyFileError as exc:
+            self._say(client, "Not saved", str(exc))
+            return None
+        self.current_file = path.name
+        self.status.content = f"Saved `{path.name}` · autosave `{self.store.autosave_path.name}`"
+        self.refresh()
+        return path
+
+    def _save(self, event: viser.GuiEvent) -> None:
+        self._save_to(event.client, self.current_file or self.ctx.state.scenario.name)
+
+    def _save_as(self, event: viser.GuiEvent) -> None:
+        self._save_to(event.client, str(self.name.value))
+
+    def _load(self, event: viser.GuiEvent) -> None:
+        name = str(self.studies.value)
+        if name == NO_STUDIES:
+            return
+        try:
+            scenario = self.store.load(name)
+        except (StudyFileError, ScenarioError) as exc:
+            self._say(event.client, "Could not load the study (the current one is kept)", str(exc))
+            return
+        self.current_file = name
+        self.ctx.state.replace(scenario, f"load:{name}")
+        self.status.content = f"Loaded `{name}`"
+
+    def _upload_study(self, event: viser.GuiEvent) -> None:
+        uploaded = self.upload_study.value
+        try:
+            scenario = self.store.parse_upload(uploaded.name, uploaded.content)
+        except ScenarioError as exc:
+            self._say(event.client, "Could not load the study (the current one is kept)", str(exc))
+            return
+        self.current_file = None
+        self.ctx.state.replace(scenario, f"upload:{uploaded.name}")
+        self.status.content = f"Loaded the uploaded `{uploaded.name}`"
+
+    def _upload_mesh(self, event: viser.GuiEvent) -> None:
+        uploaded = self.upload_mesh.value
+        try:
+            stored = store_mesh_upload(self.store.studies_dir, uploaded.name, uploaded.content)
+            self.ctx.state.update(lambda s: with_object(s, stored.obj), "upload:mesh")
+        except (UploadError, InvalidEditError) as exc:
+            self._say(event.client, "Mesh not imported", str(exc))
+            return
+        self.on_imported(self.ctx.state.scenario.workstation.objects[-1].name)
+        self.status.content = (
+            f"Imported `{stored.relative_path}` ({len(stored.mesh.faces):,} faces); drag its "
+            "gizmo to place it."
+        )
+
+    def _export_json(self, event: viser.GuiEvent) -> None:
+        assessment = self.latest()
+        if assessment is None:
+            self._say(event.client, "Nothing to export", "The assessment is still running.")
+            return
+        self.download(event.client, "assessment.json", to_json_text(assessment).encode())
+
+    def _export_csv(self, event: viser.GuiEvent) -> None:
+        assessment = self.latest()
+        if assessment is None:
+            self._say(event.client, "Nothing to export", "The assessment is still running.")
+            return
+        self.download(event.client, "dofs.csv", dofs_csv(assessment).encode())
+
+    def _reset(self, _event: viser.GuiEvent) -> None:
+        self.current_file = None
+        self.ctx.state.replace(self.initial, "reset")
+        self.status.content = "Reset to the starting study."

@@ -1,0 +1,285 @@
+"""The 3D scene: the human coloured by load, tool, workstation, floor overlays, labels, gizmos.
+
+It only moves frames and swaps colours; no ergonomics math.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from collections.abc import Callable
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import trimesh
+import viser
+
+from app.pipeline import Assessment
+from app.pipeline.worker import human_for, resolve_worker
+from app.scenario import Scenario
+from app.scenario.schema import MeshObjectSpec, WorkerSpec
+from app.workstation import MeshError, builtin_mesh, load_mesh_file
+from human_model import HumanModel
+from human_model.meshes import segment_meshes
+from human_model.transforms import rotation_to_wxyz
+
+from .edits import DRAGGABLE_EFFECTORS, target_of
+from .formatting import LOAD_BUCKETS, bucket_colour, group_loads, load_bucket
+
+log = logging.getLogger(__name__)
+
+GIZMO_SCALE = 0.22
+TOOL_RGB = (55, 55, 60)
+COM_RGB = (220, 30, 30)
+SUPPORT_RGB = (30, 90, 200)
+N_LABELS = 3
+"""Labels are put on this many of the most loaded joints."""
+
+
+def _mesh_arrays(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray]:
+    return np.asarray(mesh.vertices, dtype=np.float32), np.asarray(mesh.faces, dtype=np.uint32)
+
+
+@lru_cache(maxsize=16)
+def _human_of(worker: WorkerSpec) -> HumanModel:
+    """The (cached) model the pipeline uses for a worker spec."""
+    return human_for(resolve_worker(worker).anthropometry)
+
+
+class DesignerScene:
+    """Everything drawn in the shared 3D view.
+
+    Args:
+        server: The viser server (the scene is shared by every browser).
+        studies_dir: Folder that file-based workstation meshes resolve against.
+        on_select_joint: Called with a joint name when a segment is clicked.
+    """
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        studies_dir: Path,
+        on_select_joint: Callable[[str], None],
+    ) -> None:
+        self.server = server
+        self.studies_dir = studies_dir
+        self._on_select_joint = on_select_joint
+        self._lock = threading.RLock()
+        self.human: HumanModel | None = None
+        self._frames: dict[str, viser.FrameHandle] = {}
+        self._bucket_meshes: dict[str, list[viser.MeshHandle]] = {}
+        self.buckets: dict[str, int] = {}
+        """Current colour bucket of each segment (tests read it)."""
+        self._tool_key: tuple | None = None
+        self._tool_frame: viser.FrameHandle | None = None
+        self._ws_key: tuple | None = None
+        self._ws_nodes: list[viser.MeshHandle] = []
+        self._labels: list[viser.LabelHandle] = []
+        self.font_scale = 1.0
+        self.gizmos: dict[str, viser.TransformControlsHandle] = {}
+        self.dragging: set[str] = set()
+        """Gizmos currently being dragged (their pose is not overwritten)."""
+        scene = server.scene
+        scene.set_up_direction("+z")
+        server.initial_camera.position = (-1.3, -2.3, 1.9)
+        server.initial_camera.look_at = (0.45, -0.1, 1.05)
+        scene.add_grid("/floor/grid", width=6.0, height=6.0, plane="xy", cell_size=0.25)
+        self._com = scene.add_icosphere("/floor/com", radius=0.03, color=COM_RGB)
+        self._support = scene.add_line_segments(
+            "/floor/support", points=np.zeros((1, 2, 3), dtype=np.float32), colors=SUPPORT_RGB
+        )
+        for effector in DRAGGABLE_EFFECTORS:
+            self.gizmos[effector] = scene.add_transform_controls(
+                f"/targets/{effector}",
+                scale=GIZMO_SCALE,
+                disable_rotations=True,
+                disable_sliders=False,
+                depth_test=False,
+            )
+
+    # ----------------------------------------------------------------- human
+    def _build_human(self, human: HumanModel) -> None:
+        """One frame per segment, holding one mesh per load colour (only one visible).
+
+        Switching colour then only toggles two visibilities instead of re-sending a mesh.
+        """
+        for frame in self._frames.values():
+            frame.remove()
+        self._frames.clear()
+        self._bucket_meshes.clear()
+        self.buckets.clear()
+        meshes = segment_meshes(human)
+        for seg in human.segments:
+            self._frames[seg.name] = self.server.scene.add_frame(
+                f"/human/{seg.name}", show_axes=False
+            )
+            vertices, faces = _mesh_arrays(meshes[seg.name])
+            handles = []
+            for bucket in range(len(LOAD_BUCKETS)):
+                handle = self.server.scene.add_mesh_simple(
+                    f"/human/{seg.name}/load_{bucket}",
+                    vertices=vertices,
+                    faces=faces,
+                    color=bucket_colour(bucket),
+                    visible=False,
+                )
+                handle.on_click(self._click_callback(seg.group))
+                handles.append(handle)
+            self._bucket_meshes[seg.name] = handles
+        self.human = human
+
+    def _set_colour(self, segment: str, bucket: int) -> None:
+        old = self.buckets.get(segment)
+        handles = self._bucket_meshes[segment]
+        if old is not None:
+            handles[old].visible = False
+        handles[bucket].visible = True
+        self.buckets[segment] = bucket
+
+    def _click_callback(self, group: str):  # noqa: ANN202 - viser callback factory
+        def callback(_event: viser.SceneNodePointerEvent) -> None:
+            self._on_select_joint(group)
+
+        return callback
+
+    # ------------------------------------------------------------ workstation
+    def _load_object_mesh(self, obj: MeshObjectSpec) -> trimesh.Trimesh:
+        if obj.builtin is not None:
+            return builtin_mesh(obj.builtin)
+        assert obj.file is not None
+        return load_mesh_file(self.studies_dir, obj.file)
+
+    def _show_workstation(self, scenario: Scenario) -> list[str]:
+        """Add or move the workstation meshes; returns problems (meshes that failed)."""
+        objects = scenario.workstation.objects
+        key = tuple((o.name, o.builtin, o.file, o.scale, o.color_rgb) for o in objects)
+        problems: list[str] = []
+        if key != self._ws_key:
+            for node in self._ws_nodes:
+                node.remove()
+            self._ws_nodes = []
+            for i, obj in enumerate(objects):
+                try:
+                    mesh = self._load_object_mesh(obj)
+                except MeshError as exc:
+                    problems.append(f"{obj.name}: {exc}")
+                    mesh = trimesh.creation.box(extents=(0.05, 0.05, 0.05))
+                vertices, faces = _mesh_arrays(mesh)
+                self._ws_nodes.append(
+                    self.server.scene.add_mesh_simple(
+                        f"/workstation/object_{i}",
+                        vertices=vertices,
+                        faces=faces,
+                        color=obj.color_rgb,
+                        scale=obj.scale,
+                        position=obj.position_m,
+                        wxyz=obj.orientation_wxyz,
+                    )
+                )
+            self._ws_key = key
+        for node, obj in zip(self._ws_nodes, objects, strict=True):
+            node.position = obj.position_m
+            node.wxyz = obj.orientation_wxyz
+        return problems
+
+    def _show_tool(self, scenario: Scenario, placements: dict[str, pin.SE3]) -> None:
+        tool = scenario.task.tool
+        key = None if tool is None or tool.builtin_mesh is None else (tool.builtin_mesh,)
+        if key != self._tool_key:
+            if self._tool_frame is not None:
+                self._tool_frame.remove()
+                self._tool_frame = None
+            if key is not None and tool is not None and tool.builtin_mesh is not None:
+                self._tool_frame = self.server.scene.add_frame("/tool", show_axes=False)
+                vertices, faces = _mesh_arrays(builtin_mesh(tool.builtin_mesh))
+                self.server.scene.add_mesh_simple(
+                    "/tool/mesh", vertices=vertices, faces=faces, color=TOOL_RGB
+                )
+            self._tool_key = key
+        if self._tool_frame is not None and tool is not None:
+            grip = placements[tool.hand]
+            self._tool_frame.position = grip.translation
+            self._tool_frame.wxyz = rotation_to_wxyz(grip.rotation)
+
+    # ---------------------------------------------------------------- update
+    def show(self, assessment: Assessment, scenario: Scenario) -> list[str]:
+        """Pose, colour and annotate everything for one result (one atomic client frame).
+
+        Returns:
+            Problems to tell the user about (e.g. a workstation mesh that failed to load).
+        """
+        human = _human_of(scenario.worker)
+        data = human.thread_data()
+        pin.framesForwardKinematics(human.model, data, assessment.q)
+        with self._lock, self.server.atomic():
+            if human is not self.human:
+                self._build_human(human)
+            loads = group_loads(assessment.dofs)
+            for seg in human.segments:
+                placement = data.oMf[human.frame_id(seg.name)]
+                frame = self._frames[seg.name]
+                frame.position = placement.translation.copy()
+                frame.wxyz = rotation_to_wxyz(placement.rotation)
+                bucket = load_bucket(loads.get(seg.group, 0.0))
+                if self.buckets.get(seg.name) != bucket:
+                    self._set_colour(seg.name, bucket)
+            placements = {
+                name: data.oMf[human.frame_id(name)].copy()
+                for name in (*DRAGGABLE_EFFECTORS, "head")
+            }
+            self._show_tool(scenario, placements)
+            problems = self._show_workstation(scenario)
+            self._show_floor(assessment)
+            self._show_labels(assessment, human, data)
+            for effector, gizmo in self.gizmos.items():
+                if effector in self.dragging:
+                    continue
+                target = target_of(scenario, effector)
+                gizmo.position = (
+                    target.position_m if target is not None else placements[effector].translation
+                )
+        return problems
+
+    def _show_floor(self, assessment: Assessment) -> None:
+        com = assessment.balance.get("com_m") or [0.0, 0.0, 0.0]
+        self._com.position = (com[0], com[1], 0.005)
+        polygon = assessment.balance.get("support_polygon_m") or []
+        if len(polygon) >= 2:
+            pts = np.array([[p[0], p[1], 0.004] for p in polygon], dtype=np.float32)
+            segments = np.stack([pts, np.roll(pts, -1, axis=0)], axis=1)
+            self._support.points = segments
+            self._support.colors = np.tile(
+                np.array(SUPPORT_RGB, dtype=np.uint8), (segments.shape[0], 2, 1)
+            )
+
+    def _show_labels(self, assessment: Assessment, human: HumanModel, data: pin.Data) -> None:
+        ranked = sorted(
+            group_loads(assessment.dofs).items(), key=lambda item: item[1], reverse=True
+        )[:N_LABELS]
+        while len(self._labels) < len(ranked):
+            self._labels.append(
+                self.server.scene.add_label(
+                    f"/labels/joint_{len(self._labels)}",
+                    text="",
+                    font_screen_scale=self.font_scale,
+                    depth_test=False,
+                )
+            )
+        for label, (joint, load) in zip(self._labels, ranked, strict=False):
+            seg = next((s for s in human.segments if s.group == joint), None)
+            if seg is None:
+                label.visible = False
+                continue
+            placement = data.oMf[human.frame_id(seg.name)]
+            label.position = placement.act(np.asarray(seg.origin_local, dtype=float))
+            label.text = f"{joint} {load * 100:.0f} %"
+            label.visible = True
+
+    def set_font_scale(self, scale: float) -> None:
+        """Label size (the presentation mode makes them larger)."""
+        with self._lock:
+            self.font_scale = scale
+            for label in self._labels:
+                label.font_screen_scale = scale

@@ -1,0 +1,165 @@
+"""The designer in headless Chromium: it renders, a real drag moves the hand, a GUI edit
+changes the results, and a second browser sees it."""
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from app.web import start_app
+
+from .conftest import open_viser_page
+
+pytestmark = pytest.mark.e2e
+
+ROOT = Path(__file__).resolve().parents[2]
+SCREENSHOT = ROOT / "docs" / "screenshot.png"
+TIMEOUT_MS = 30_000
+
+JS_PROJECT = """([name, off]) => { const m = window.__viserMutable, o = m.nodeRefFromName[name];
+  const V = o.position.constructor; const v = new V(off[0], off[1], off[2]);
+  o.localToWorld(v); v.project(m.camera);
+  const r = document.querySelector('canvas').getBoundingClientRect();
+  return [r.left + (v.x + 1) / 2 * r.width, r.top + (1 - v.y) / 2 * r.height]; }"""
+
+
+def _node_js(name: str, expr: str) -> str:
+    return f"() => window.__viserMutable?.nodeRefFromName?.['{name}']?.{expr} ?? null"
+
+
+@pytest.fixture()
+def designer(tmp_path):
+    server, app = start_app(None, tmp_path / "studies", port=0)
+    app.wait_for_version(0, 30, population=True)
+    try:
+        yield server, app
+    finally:
+        app.stop()
+        server.stop()
+
+
+def _open(browser_context, server):
+    page = open_viser_page(browser_context, f"http://127.0.0.1:{server.get_port()}/")
+    page.wait_for_function(
+        _node_js("/human/r_upper_arm/load_3", "visible") + " === true", timeout=TIMEOUT_MS
+    )
+    return page
+
+
+def _human_pixels(png: bytes) -> int:
+    """Pixels in the load colours of the legend's lower buckets (green and yellow)."""
+    img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    green = (g > r + 40) & (g > b + 25)
+    yellow = (r > 150) & (g > 140) & (b < 110)
+    return int(np.sum(green | yellow))
+
+
+def _shoulder_row(page) -> str:
+    return page.locator("tr", has_text="r_shoulder_flexion").first.inner_text(timeout=TIMEOUT_MS)
+
+
+def _save_screenshot(png: bytes) -> None:
+    """docs/screenshot.png for the README (kept under 300 kB)."""
+    img = Image.open(io.BytesIO(png)).convert("RGB")
+    buf = io.BytesIO()
+    img.save(buf, format="PNG", optimize=True)
+    if buf.tell() > 290_000:
+        buf = io.BytesIO()
+        img.quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(buf, format="PNG")
+    SCREENSHOT.parent.mkdir(exist_ok=True)
+    SCREENSHOT.write_bytes(buf.getvalue())
+
+
+def _close_notifications(page) -> None:
+    for button in page.locator(".mantine-Notification-root button").all():
+        try:
+            button.click(timeout=2000)
+        except Exception:  # noqa: BLE001 - a notification that closed by itself
+            pass
+
+
+def test_the_page_renders_the_human_and_a_real_drag_moves_the_hand(browser_context, designer):
+    server, app = designer
+    page = _open(browser_context, server)
+    try:
+        page.get_by_role("tab", name="Results").click()
+        page.wait_for_selector("text=r_shoulder_flexion", timeout=TIMEOUT_MS)
+        _close_notifications(page)
+        page.wait_for_timeout(2500)  # SwiftShader fade-in
+        shot = page.screenshot()
+        assert _human_pixels(shot) > 1500
+        _save_screenshot(shot)
+        before_row = _shoulder_row(page)
+        x0 = page.evaluate(_node_js("/human/r_hand", "position.x"))
+        gizmo = "/targets/right_hand"
+        scale = 0.22
+        sx, sy = page.evaluate(JS_PROJECT, [gizmo, [0.6 * scale, 0, 0]])
+        ex, ey = page.evaluate(JS_PROJECT, [gizmo, [1.3 * scale, 0, 0]])
+        page.mouse.move(sx, sy)
+        page.mouse.down()
+        for i in range(1, 16):
+            page.mouse.move(sx + (ex - sx) * i / 15, sy + (ey - sy) * i / 15)
+            page.wait_for_timeout(40)
+        page.mouse.up()
+        page.wait_for_function(
+            f"() => ({_node_js('/human/r_hand', 'position.x')})() > {x0} + 0.05",
+            timeout=TIMEOUT_MS,
+        )
+        target_x = app.state.scenario.task.targets["right_hand"].position_m[0]
+        assert target_x > 0.43
+        page.wait_for_function(
+            """(before) => { const r = [...document.querySelectorAll('tr')]
+                 .find(t => t.innerText.includes('r_shoulder_flexion'));
+               return r && r.innerText !== before; }""",
+            arg=before_row,
+            timeout=TIMEOUT_MS,
+        )
+        torque = float(_shoulder_row(page).split("\t")[1].strip("* "))
+        assert torque > 41.0  # reaching further forward loads the shoulder more (39.9 N·m before)
+    finally:
+        page.close()
+
+
+def test_a_tool_mass_edit_changes_the_results_in_both_browsers(browser_context, designer):
+    server, app = designer
+    first = _open(browser_context, server)
+    second = _open(browser_context, server)
+    try:
+        for page in (first, second):
+            page.get_by_role("tab", name="Results").click()
+            page.wait_for_selector("text=r_shoulder_flexion", timeout=TIMEOUT_MS)
+        before = _shoulder_row(second)
+        first.get_by_role("tab", name="Task").click()
+        row = first.locator("label", has_text="Tool mass (kg)").locator(
+            "xpath=ancestor::div[contains(@class, 'Flex-root')][1]"
+        )
+        box = row.locator("input:not([type='hidden'])")
+        box.fill("2")
+        box.press("Enter")
+        for page in (first, second):
+            if page is first:
+                page.get_by_role("tab", name="Results").click()
+            page.wait_for_function(
+                """(before) => { const r = [...document.querySelectorAll('tr')]
+                     .find(t => t.innerText.includes('r_shoulder_flexion'));
+                   return r && r.innerText !== before; }""",
+                arg=before,
+                timeout=TIMEOUT_MS,
+            )
+        assert app.state.scenario.task.tool.mass_kg == 2.0
+        after = float(_shoulder_row(second).split("\t")[1].strip("* "))
+        assert after < 39.9 - 3.0
+        second.get_by_role("tab", name="Task").click()
+        value = (
+            second.locator("label", has_text="Tool mass (kg)")
+            .locator("xpath=ancestor::div[contains(@class, 'Flex-root')][1]")
+            .locator("input:not([type='hidden'])")
+            .input_value()
+        )
+        assert float(value) == 2.0
+    finally:
+        first.close()
+        second.close()
