@@ -80,7 +80,7 @@ def _serve(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         pass
     finally:
-        server.stop()
+        getattr(server, "stop_app", server.stop)()  # writes a pending autosave, then stops
     return 0
 
 
