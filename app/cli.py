@@ -97,15 +97,29 @@ def _analyze(args: argparse.Namespace) -> int:
         print(f"workstation-designer: invalid scenario:\n{exc}", file=sys.stderr)
         return 2
     assessment = assess(loaded.scenario, AssessOptions(population=not args.no_population))
+    motion = None
+    if loaded.scenario.task.motion is not None:
+        from app.pipeline.motion import assess_motion, load_motion  # noqa: PLC0415
+        from app.pipeline.worker import human_for, resolve_worker  # noqa: PLC0415
+
+        human = human_for(resolve_worker(loaded.scenario.worker).anthropometry)
+        try:
+            recording = load_motion(human, loaded.scenario.task.motion, loaded.base_dir)
+        except HumanModelError as exc:
+            print(f"workstation-designer: invalid motion file:\n{exc}", file=sys.stderr)
+            return 2
+        motion = assess_motion(loaded.scenario, recording)
     if args.out:
-        for path in export.write_bundle(assessment, Path(args.out)):
+        for path in export.write_bundle(assessment, Path(args.out), motion):
             print(f"wrote {path}", file=sys.stderr)
     if args.format == "json":
-        sys.stdout.write(export.to_json_text(assessment))
+        sys.stdout.write(export.to_json_text(assessment, motion))
     elif args.format == "csv":
         sys.stdout.write(export.dofs_csv(assessment))
     else:
-        sys.stdout.write(export.to_text(assessment))
+        sys.stdout.write(
+            export.to_text(assessment) + (export.motion_text(motion) if motion else "")
+        )
     return 0
 
 

@@ -8,6 +8,7 @@ import json
 import math
 from pathlib import Path
 
+from app.pipeline.motion import MotionAssessment
 from app.pipeline.results import Assessment
 from app.scenario.io import write_atomic
 
@@ -26,9 +27,66 @@ DOF_COLUMNS = (
 )
 
 
-def to_json_text(assessment: Assessment) -> str:
-    """The assessment as JSON text (keys documented in docs/assessment.md)."""
-    return json.dumps(assessment.to_json(), indent=2, allow_nan=False) + "\n"
+def to_json_text(assessment: Assessment, motion: MotionAssessment | None = None) -> str:
+    """The assessment as JSON text (keys documented in docs/assessment.md).
+
+    With a recorded motion, its analysis over time is under ``motion``.
+    """
+    doc = assessment.to_json()
+    if motion is not None:
+        doc["motion"] = motion.to_json()
+    return json.dumps(doc, indent=2, allow_nan=False) + "\n"
+
+
+def motion_torques_csv(motion: MotionAssessment) -> str:
+    """The static torque series, one row per frame: ``t_s`` then one column per DOF (N*m)."""
+    rows = [
+        {
+            "t_s": repr(float(t)),
+            **{n: repr(float(v)) for n, v in zip(motion.dof_names, row, strict=True)},
+        }
+        for t, row in zip(motion.t_s, motion.torque_Nm, strict=True)
+    ]
+    return _csv(rows, ["t_s", *motion.dof_names])
+
+
+def motion_curves_csv(motion: MotionAssessment) -> str:
+    """Capacity against time over the repeated recording for each critical DOF (long format)."""
+    rows = []
+    for j in motion.joints:
+        for t, c, c3 in zip(j.t_s, j.capacity, j.capacity_3cc, strict=True):
+            rows.append(
+                {
+                    "dof": j.dof,
+                    "t_s": round(float(t), 6),
+                    "capacity_ma": round(float(c), 6),
+                    "capacity_3cc": round(float(c3), 6),
+                }
+            )
+    return _csv(rows, ["dof", "t_s", "capacity_ma", "capacity_3cc"])
+
+
+def motion_text(motion: MotionAssessment) -> str:
+    """A short report of the analysis over time."""
+    lines = [
+        "",
+        f"Recorded motion ({motion.source}): {motion.n_frames} frames, {motion.duration_s:.2f} s at "
+        f"{motion.sample_rate_hz:.1f} Hz, repeated {motion.n_cycles} x with {motion.rest_s:g} s rest; "
+        f"quasi-static: {'yes' if motion.quasi_static else 'NO (see warnings)'}",
+    ]
+    for j in motion.joints:
+        lines.append(
+            f"  {j.dof}: peak {j.peak_torque_Nm:.1f} N*m ({100 * j.peak_relative_load:.0f} % of strength), "
+            f"Ma {_endurance_text(j.ma_endurance_s)}, 3CC {_endurance_text(j.tcc_endurance_s)}"
+        )
+    if motion.retarget_error_m:
+        worst = max(motion.retarget_error_m.items(), key=lambda kv: kv[1]["max_m"])
+        lines.append(
+            f"  retargeting error: worst landmark {worst[0]} max {1000 * worst[1]['max_m']:.2f} mm"
+        )
+    for w in motion.warnings:
+        lines.append(f"  - [{w.code}] {w.message}")
+    return "\n".join(lines) + "\n"
 
 
 def _csv(rows: list[dict], columns: tuple[str, ...] | list[str]) -> str:
@@ -150,15 +208,20 @@ def to_text(assessment: Assessment) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_bundle(assessment: Assessment, out_dir: Path) -> list[Path]:
+def write_bundle(
+    assessment: Assessment, out_dir: Path, motion: MotionAssessment | None = None
+) -> list[Path]:
     """Write assessment.json and the CSV tables into ``out_dir`` (each file atomically)."""
     files = {
-        "assessment.json": to_json_text(assessment),
+        "assessment.json": to_json_text(assessment, motion),
         "dofs.csv": dofs_csv(assessment),
         "joints.csv": joints_csv(assessment),
         "curves.csv": curves_csv(assessment),
         "subgroups.csv": subgroups_csv(assessment),
     }
+    if motion is not None:
+        files["motion_torques.csv"] = motion_torques_csv(motion)
+        files["motion_curves.csv"] = motion_curves_csv(motion)
     written = []
     for name, text in files.items():
         path = out_dir / name

@@ -93,6 +93,21 @@ def check_references(scenario: Scenario, base_dir: Path, source: str = "scenario
                 raise ScenarioError(
                     f"{where}.file: mesh file {obj.file!r} not found in {base_dir.resolve()}"
                 )
+    motion = scenario.task.motion
+    if motion is not None:
+        where = f"{source}: task.motion.file"
+        if not motion.file.lower().endswith((".csv", ".bvh")):
+            raise ScenarioError(
+                f"{where}: {motion.file!r} must be a .csv (joint angles) or .bvh file"
+            )
+        try:
+            path = resolve_inside(base_dir, motion.file)
+        except MeshError as exc:
+            raise ScenarioError(f"{where}: {str(exc).replace('mesh path', 'path')}") from exc
+        if not path.is_file():
+            raise ScenarioError(
+                f"{where}: motion file {motion.file!r} not found in {base_dir.resolve()}"
+            )
     tool = scenario.task.tool
     if (
         tool is not None

@@ -163,6 +163,23 @@ ScheduleSpec = Annotated[
 ]
 
 
+class MotionSpec(_Strict):
+    """A recorded motion: a joint-angle CSV or a BVH file under the scenario's folder."""
+
+    file: Annotated[str, Field(min_length=1, max_length=500)]
+    """Path relative to the scenario file (``.csv`` or ``.bvh``); it may not leave the folder."""
+    units: Literal["deg", "rad"] | None = None
+    """CSV angle units when the header does not state them (``<dof>_deg`` / ``<dof>_rad``)."""
+    limits: Literal["clamp", "refuse"] = "clamp"
+    """CSV angles outside the joint limits: clamp with a warning, or refuse the file."""
+    bvh_units: Literal["auto", "cm", "m", "mm", "inch"] = "auto"
+    """BVH length unit (``auto`` guesses from the skeleton's height)."""
+    n_cycles: Annotated[int, Field(ge=1, le=1000)] = 1
+    """How many times the recorded task repeats."""
+    rest_s: Annotated[float, Field(ge=0.0, le=86400.0)] = 0.0
+    """Rest between repetitions, seconds."""
+
+
 class TaskSpec(_Strict):
     """What the worker does."""
 
@@ -173,6 +190,9 @@ class TaskSpec(_Strict):
     schedule: ScheduleSpec = Field(
         default_factory=lambda: CyclesSchedule(n_cycles=5, work_s=60.0, rest_s=30.0)
     )
+    motion: MotionSpec | None = None
+    """A recorded motion that ``analyze`` assesses over time (the targets still give the
+    static assessment)."""
 
 
 class MeshObjectSpec(_Strict):

@@ -43,7 +43,8 @@ def cmu_text(human, motion):
 def test_committed_assets_equal_the_generator_output():
     for name, text in generate_assets().items():
         assert (ASSET_DIR / name).read_text(encoding="utf-8") == text, name
-    assert sorted(p.name for p in ASSET_DIR.iterdir()) == sorted(ASSET_FILES)
+    generated = sorted(p.name for p in ASSET_DIR.iterdir() if p.suffix in (".bvh", ".csv"))
+    assert generated == sorted(ASSET_FILES)  # the folder also holds a scenario using them
     assert sum((ASSET_DIR / n).stat().st_size for n in ASSET_FILES) < 200_000
 
 

@@ -1,0 +1,235 @@
+"""Analysis of a recorded motion over time: ``load_motion`` (file I/O) and ``assess_motion`` (pure).
+
+Per frame the static torques of the whole recording (:func:`human_model.motion.torque_series`),
+the posture-dependent strength of each DOF and the relative load ``|tau| / S_worker``; the
+three DOF with the highest peak relative load get fatigue curves over the recording repeated
+``n_cycles`` times with ``rest_s`` between (Ma exact per sample interval, 3CC integrated:
+:mod:`fatigue.series`). The quasi-static criterion of :func:`human_model.motion.quasi_static_check`
+turns into warnings.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from app.scenario.schema import MotionSpec, Scenario
+from app.workstation import resolve_inside
+from fatigue import MaFatigueModel, ThreeCompartmentModel
+from fatigue.series import motion_fatigue, relative_load_series
+from human_model import HumanModel
+from human_model.motion import (
+    JointTrajectory,
+    parse_bvh,
+    quasi_static_check,
+    read_joint_csv,
+    retarget_bvh,
+    torque_series,
+)
+from human_model.strength import JointStrengthModel, worker_strength_Nm
+
+from .assessment import task_loads
+from .joint_fatigue import region_of
+from .results import Warning_
+from .worker import human_for, resolve_worker
+
+CURVE_POINTS = 400
+"""Curves in the JSON are thinned to at most this many points (the CSV export has them all)."""
+N_CRITICAL = 3
+
+
+@dataclass(frozen=True)
+class LoadedMotion:
+    """A recording mapped onto the worker's model."""
+
+    trajectory: JointTrajectory
+    source: str
+    """``csv`` or ``bvh``."""
+    warnings: tuple[str, ...]
+    retarget_error_m: dict[str, dict[str, float]] | None
+    """BVH only: per landmark, mean and max distance from its retarget target, metres."""
+
+
+def load_motion(human: HumanModel, spec: MotionSpec, base_dir: Path) -> LoadedMotion:
+    """Read a joint-angle CSV or retarget a BVH onto ``human``.
+
+    Raises:
+        MotionError: The file is malformed (with its line or row), refused by the limits policy,
+            or a BVH skeleton lacks needed joints.
+    """
+    path = resolve_inside(base_dir, spec.file)
+    if path.suffix.lower() == ".csv":
+        traj, warnings = read_joint_csv(path, units=spec.units, limits=spec.limits, human=human)
+        return LoadedMotion(traj, "csv", tuple(warnings), None)
+    result = retarget_bvh(human, parse_bvh(path), units=spec.bvh_units)
+    report = {
+        name: {"mean_m": round(err.mean_m, 6), "max_m": round(err.max_m, 6)}
+        for name, err in result.error_report().items()
+    }
+    return LoadedMotion(result.trajectory, "bvh", (), report)
+
+
+@dataclass(frozen=True)
+class MotionJoint:
+    """One DOF's load and fatigue over the recording."""
+
+    dof: str
+    group: str
+    peak_torque_Nm: float
+    peak_relative_load: float
+    mean_relative_load: float
+    ma_endurance_s: float
+    ma_fatigue_index_end: float
+    tcc_endurance_s: float
+    tcc_fatigue_index_end: float
+    t_s: np.ndarray = field(repr=False)
+    capacity: np.ndarray = field(repr=False)
+    capacity_3cc: np.ndarray = field(repr=False)
+
+
+@dataclass(frozen=True)
+class MotionAssessment:
+    """Torques, loads and fatigue over a recorded motion."""
+
+    source: str
+    n_frames: int
+    duration_s: float
+    sample_rate_hz: float
+    n_cycles: int
+    rest_s: float
+    t_s: np.ndarray = field(repr=False)
+    torque_Nm: np.ndarray = field(repr=False)
+    """(N, 28) static torque series."""
+    relative_load: np.ndarray = field(repr=False)
+    """(N, 28) relative load series."""
+    dof_names: tuple[str, ...] = ()
+    joints: tuple[MotionJoint, ...] = ()
+    quasi_static: bool = True
+    retarget_error_m: dict[str, dict[str, float]] | None = None
+    warnings: tuple[Warning_, ...] = ()
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``motion`` section of the assessment document."""
+
+        def thin(t: np.ndarray, *ys: np.ndarray) -> list[list[float]]:
+            step = max(1, math.ceil(t.size / CURVE_POINTS))
+            idx = np.unique(np.append(np.arange(0, t.size, step), t.size - 1))
+            return [[round(float(v), 6) for v in a[idx]] for a in (t, *ys)]
+
+        def end(x: float) -> float | None:
+            return None if math.isinf(x) else round(x, 3)
+
+        joints = []
+        for j in self.joints:
+            t, cap, cap3 = thin(j.t_s, j.capacity, j.capacity_3cc)
+            joints.append(
+                {
+                    "dof": j.dof,
+                    "joint": j.group,
+                    "peak_torque_Nm": round(j.peak_torque_Nm, 4),
+                    "peak_relative_load": round(j.peak_relative_load, 6),
+                    "mean_relative_load": round(j.mean_relative_load, 6),
+                    "ma": {
+                        "endurance_s": end(j.ma_endurance_s),
+                        "fatigue_index_end": round(j.ma_fatigue_index_end, 6),
+                    },
+                    "three_compartment": {
+                        "endurance_s": end(j.tcc_endurance_s),
+                        "fatigue_index_end": round(j.tcc_fatigue_index_end, 6),
+                    },
+                    "curve": {"t_s": t, "capacity": cap, "capacity_3cc": cap3},
+                }
+            )
+        return {
+            "source": self.source,
+            "n_frames": self.n_frames,
+            "duration_s": round(self.duration_s, 6),
+            "sample_rate_hz": round(self.sample_rate_hz, 6),
+            "n_cycles": self.n_cycles,
+            "rest_s": self.rest_s,
+            "quasi_static": self.quasi_static,
+            "retarget_error_m": self.retarget_error_m,
+            "joints": joints,
+            "warnings": [{"code": w.code, "message": w.message} for w in self.warnings],
+        }
+
+
+def assess_motion(scenario: Scenario, loaded: LoadedMotion) -> MotionAssessment:
+    """Assess a loaded recording for the scenario's worker, tool and hand loads (pure)."""
+    spec = scenario.task.motion
+    n_cycles = spec.n_cycles if spec is not None else 1
+    rest_s = spec.rest_s if spec is not None else 0.0
+    worker = resolve_worker(scenario.worker)
+    human = human_for(worker.anthropometry)
+    traj = loaded.trajectory
+    loads = task_loads(scenario.task)
+    torque = torque_series(human, traj, loads)
+    check = quasi_static_check(human, traj, torque)
+    strength_model = JointStrengthModel.from_anthropometry(worker.anthropometry)
+    qs = traj.configurations(human)
+    strength = np.empty_like(torque)
+    names = human.dof_names
+    for i in range(traj.n_frames):
+        angles = {name: float(qs[i, 7 + k]) for k, name in enumerate(names)}
+        for k, name in enumerate(names):
+            est = strength_model.estimate(name, float(torque[i, k]), angles)
+            strength[i, k] = float(worker_strength_Nm(est, worker.strength_z))
+    relative = np.abs(torque) / strength
+    warnings = [Warning_("motion_file", w) for w in loaded.warnings]
+    warnings += [Warning_("quasi_static", w) for w in check.warnings]
+    groups = {s.name: s.group for s in human.dofs}
+    peak = relative.max(axis=0)
+    best: dict[str, int] = {}
+    for k, name in enumerate(names):
+        g = groups[name]
+        if g not in best or peak[k] > peak[best[g]]:
+            best[g] = k
+    ranked = sorted(best.values(), key=lambda k: -peak[k])[:N_CRITICAL]
+    joints = []
+    for k in ranked:
+        f, load_warnings = relative_load_series(torque[:, k], strength[:, k])
+        warnings += [Warning_("overload", f"{names[k]}: {w}") for w in load_warnings]
+        ma = MaFatigueModel(k_per_min=1.0 / worker.m_min, R_per_min=worker.R_per_min)
+        tcc = ThreeCompartmentModel.for_joint(region_of(groups[names[k]]))
+        fat = motion_fatigue(traj.t_s, f, ma, tcc, n_cycles=n_cycles, rest_s=rest_s)
+        tcc_cap = (
+            fat.tcc_capacity if fat.tcc_capacity is not None else np.ones_like(fat.ma_capacity)
+        )
+        joints.append(
+            MotionJoint(
+                dof=names[k],
+                group=groups[names[k]],
+                peak_torque_Nm=float(np.max(np.abs(torque[:, k]))),
+                peak_relative_load=float(peak[k]),
+                mean_relative_load=float(np.mean(relative[:, k])),
+                ma_endurance_s=float(fat.ma_endurance_s),
+                ma_fatigue_index_end=float(1.0 - fat.ma_capacity[-1]),
+                tcc_endurance_s=float(
+                    fat.tcc_endurance_s if fat.tcc_endurance_s is not None else math.inf
+                ),
+                tcc_fatigue_index_end=float(1.0 - tcc_cap[-1]),
+                t_s=fat.t_s,
+                capacity=fat.ma_capacity,
+                capacity_3cc=tcc_cap,
+            )
+        )
+    return MotionAssessment(
+        source=loaded.source,
+        n_frames=traj.n_frames,
+        duration_s=traj.duration_s,
+        sample_rate_hz=traj.sample_rate_hz,
+        n_cycles=n_cycles,
+        rest_s=rest_s,
+        t_s=traj.t_s,
+        torque_Nm=torque,
+        relative_load=relative,
+        dof_names=names,
+        joints=tuple(joints),
+        quasi_static=check.quasi_static,
+        retarget_error_m=loaded.retarget_error_m,
+        warnings=tuple(warnings),
+    )
