@@ -2,6 +2,7 @@
 changes the results, and a second browser sees it."""
 
 import io
+import os
 from pathlib import Path
 
 import numpy as np
@@ -61,16 +62,18 @@ def _shoulder_row(page) -> str:
     return page.locator("tr", has_text="r_shoulder_flexion").first.inner_text(timeout=TIMEOUT_MS)
 
 
-def _save_screenshot(png: bytes) -> None:
-    """docs/screenshot.png for the README (kept under 300 kB)."""
+def _save_screenshot(png: bytes, path: Path) -> None:
+    """Save a screenshot (kept under 300 kB); ``WD_UPDATE_SCREENSHOT=1`` writes the README's."""
     img = Image.open(io.BytesIO(png)).convert("RGB")
     buf = io.BytesIO()
     img.save(buf, format="PNG", optimize=True)
     if buf.tell() > 290_000:
         buf = io.BytesIO()
         img.quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(buf, format="PNG")
-    SCREENSHOT.parent.mkdir(exist_ok=True)
-    SCREENSHOT.write_bytes(buf.getvalue())
+    if os.environ.get("WD_UPDATE_SCREENSHOT") == "1":
+        path = SCREENSHOT
+    path.parent.mkdir(exist_ok=True)
+    path.write_bytes(buf.getvalue())
 
 
 def _close_notifications(page) -> None:
@@ -81,7 +84,9 @@ def _close_notifications(page) -> None:
             pass
 
 
-def test_the_page_renders_the_human_and_a_real_drag_moves_the_hand(browser_context, designer):
+def test_the_page_renders_the_human_and_a_real_drag_moves_the_hand(
+    browser_context, designer, tmp_path
+):
     server, app = designer
     page = _open(browser_context, server)
     try:
@@ -91,7 +96,7 @@ def test_the_page_renders_the_human_and_a_real_drag_moves_the_hand(browser_conte
         page.wait_for_timeout(2500)  # SwiftShader fade-in
         shot = page.screenshot()
         assert _human_pixels(shot) > 1500
-        _save_screenshot(shot)
+        _save_screenshot(shot, tmp_path / "screenshot.png")
         before_row = _shoulder_row(page)
         x0 = page.evaluate(_node_js("/human/r_hand", "position.x"))
         gizmo = "/targets/right_hand"
