@@ -21,7 +21,7 @@ from human_model.strength import (
     worker_strength_Nm,
 )
 
-from .joint_fatigue import joint_fatigue
+from .joint_fatigue import row_fatigue
 from .population import TorqueGrid, grid_anthropometries, population_result
 from .posture import IK_OPTIONS, ResolvedPosture, resolve_posture
 from .results import Assessment, DofResult, JointFatigue, Warning_
@@ -215,17 +215,7 @@ def assess(scenario: Scenario, options: AssessOptions | None = None) -> Assessme
     critical = _critical(rows)
     joints: list[JointFatigue] = []
     for row in critical:
-        joints.append(
-            joint_fatigue(
-                row.group,
-                row.name,
-                row.torque_Nm,
-                row.worker_strength_Nm,
-                scenario.task.schedule,
-                worker.m_min,
-                worker.R_per_min,
-            )
-        )
+        joints.append(row_fatigue(row, scenario.task.schedule, worker.m_min, worker.R_per_min))
         if "shoulder" not in row.group:
             warnings.append(
                 Warning_(

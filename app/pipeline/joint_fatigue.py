@@ -9,7 +9,7 @@ import numpy as np
 from fatigue import MaFatigueModel, ThreeCompartmentModel
 from fatigue.parameters import get_parameter
 
-from .results import JointFatigue, ModelOutcome
+from .results import DofResult, JointFatigue, ModelOutcome
 from .schedule import ScheduleLike, curve_times, load_line, torque_schedule
 
 THREE_COMPARTMENT_REGION = {
@@ -89,6 +89,15 @@ def joint_fatigue(
         capacity=capacity,
         capacity_3cc=capacity_3cc,
         load=load_line(schedule, relative, t),
+    )
+
+
+def row_fatigue(
+    row: DofResult, schedule: ScheduleLike, m_min: float, R_per_min: float
+) -> JointFatigue:
+    """:func:`joint_fatigue` of a results-table row (its joint, DOF, torque and worker strength)."""
+    return joint_fatigue(
+        row.group, row.name, row.torque_Nm, row.worker_strength_Nm, schedule, m_min, R_per_min
     )
 
 

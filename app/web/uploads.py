@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import trimesh
 
+from app.scenario.io import write_atomic
 from app.scenario.schema import MeshObjectSpec
 from app.workstation import MESH_SUFFIXES, MeshError, load_mesh_bytes, resolve_inside
 
@@ -36,21 +35,6 @@ class StoredMesh:
     """The workstation object to add to the study."""
 
 
-def _write_bytes_atomic(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def store_mesh_upload(studies_dir: Path, name: str, content: bytes) -> StoredMesh:
     """Check, parse and store an uploaded mesh.
 
@@ -71,7 +55,7 @@ def store_mesh_upload(studies_dir: Path, name: str, content: bytes) -> StoredMes
         path = resolve_inside(Path(studies_dir), f"{MESH_DIR}/{file_name}")
     except (MeshError, StudyFileError) as exc:
         raise UploadError(str(exc)) from exc
-    _write_bytes_atomic(path, content)
+    write_atomic(path, content)
     relative = f"{MESH_DIR}/{file_name}"
     obj = MeshObjectSpec(
         name=file_name[: -len(suffix)][:80] or "mesh", file=relative, position_m=DEFAULT_PLACE_M

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from app.pipeline import Assessment, AssessOptions, assess
-from app.pipeline.joint_fatigue import joint_fatigue
+from app.pipeline.joint_fatigue import row_fatigue
 from app.pipeline.results import JointFatigue
 from app.pipeline.worker import resolve_worker
 from app.scenario import Scenario
@@ -154,12 +154,4 @@ def joint_curve(assessment: Assessment, scenario: Scenario, joint: str | None) -
         raise KeyError(joint)
     row = max(rows, key=lambda r: r.relative_load)
     worker = resolve_worker(scenario.worker)
-    return joint_fatigue(
-        row.group,
-        row.name,
-        row.torque_Nm,
-        row.worker_strength_Nm,
-        scenario.task.schedule,
-        worker.m_min,
-        worker.R_per_min,
-    )
+    return row_fatigue(row, scenario.task.schedule, worker.m_min, worker.R_per_min)
