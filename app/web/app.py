@@ -23,6 +23,7 @@ from .edits import InvalidEditError, target_of, with_target
 from .formatting import summary_markdown
 from .panels.common import EditContext
 from .panels.fatigue_panel import FatiguePanel
+from .panels.motion_panel import MotionPanel
 from .panels.population_panel import PopulationPanel
 from .panels.results_panel import ResultsPanel
 from .panels.study_panel import StudyPanel
@@ -83,6 +84,10 @@ class DesignerApp:
         with tabs.add_tab("Fatigue"):
             joints = sorted({s.group for s in dof_specs()})
             self.fatigue_panel = FatiguePanel(gui, joints, self.select_joint)
+        with tabs.add_tab("Motion"):
+            self.motion_panel = MotionPanel(
+                gui, server, self.ctx, self.scene, store.studies_dir, self._task_posture
+            )
         with tabs.add_tab("Population"):
             self.population_panel = PopulationPanel(gui)
         with tabs.add_tab("Study"):
@@ -103,6 +108,7 @@ class DesignerApp:
         self.state.subscribe(self._on_change)
         server.on_client_connect(self._on_connect)
         self.worker.submit(Request(scenario, self.state.version, live=False))
+        self.motion_panel.load_study_motion()
 
     # -------------------------------------------------------------- helpers
     def notify(self, client: viser.ClientHandle | None, title: str, body: str) -> None:
@@ -204,6 +210,14 @@ class DesignerApp:
         if result is not None and result.assessment is not None:
             self._show_fatigue(result.assessment, result.request.scenario)
 
+    def _task_posture(self) -> None:
+        """Pose the human from the newest assessment again (after a recorded motion)."""
+        result = self.latest
+        if result is not None and result.assessment is not None:
+            with self.server.atomic():
+                self.scene.show(result.assessment, result.request.scenario)
+            self.server.flush()
+
     def _on_connect(self, client: viser.ClientHandle) -> None:
         # The shared scene and GUI are replayed to the new browser by viser; only say hello.
         client.add_notification(
@@ -218,6 +232,8 @@ class DesignerApp:
         self.worker.submit(Request(change.scenario, change.version, change.live))
         if not change.source.startswith("gizmo"):
             self.resync(change.previous)
+        if change.previous is None:  # a loaded or reset study brings its own recording
+            self.motion_panel.sync(change.scenario)
         if not change.live:
             self.population_panel.pending()
 

@@ -18,6 +18,7 @@ from app.scenario.schema import (
     CyclesSchedule,
     HandLoadSpec,
     MeshObjectSpec,
+    MotionSpec,
     SegmentSchedule,
     SegmentSpec,
     TargetSpec,
@@ -391,3 +392,9 @@ def clamp_position_delta(delta_m: Any) -> tuple[float, float, float]:
     spans = [hi - lo for lo, hi in zip(WORKSPACE_MIN_M, WORKSPACE_MAX_M, strict=True)]
     x, y, z = (clamp_float(c, -s, s, "offset") for c, s in zip(items, spans, strict=True))
     return (x, y, z)
+
+
+def with_motion(scenario: Scenario, motion: MotionSpec | None) -> Scenario:
+    """The study with ``task.motion`` replaced (None: no recorded motion)."""
+    task = scenario.task.model_copy(update={"motion": motion})
+    return _revalidate(scenario, _dump(scenario.model_copy(update={"task": task})))

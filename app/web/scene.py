@@ -48,6 +48,11 @@ def _human_of(worker: WorkerSpec) -> HumanModel:
     return human_for(resolve_worker(worker).anthropometry)
 
 
+def human_of(worker: WorkerSpec) -> HumanModel:
+    """The (cached) model the scene draws for a worker spec (the same object every time)."""
+    return _human_of(worker)
+
+
 class DesignerScene:
     """Everything drawn in the shared 3D view.
 
@@ -81,6 +86,11 @@ class DesignerScene:
         self.gizmos: dict[str, viser.TransformControlsHandle] = {}
         self.dragging: set[str] = set()
         """Gizmos currently being dragged (their pose is not overwritten)."""
+        self.motion_posed = False
+        """True while a recorded motion poses the human (results then only recolour it)."""
+        self._motion_grips: dict[str, pin.SE3] = {}
+        """Effector placements of the recorded frame shown (the tool follows them)."""
+        self._tool_hand: str | None = None
         scene = server.scene
         scene.set_up_direction("+z")
         server.initial_camera.position = (-1.3, -2.3, 1.9)
@@ -198,6 +208,7 @@ class DesignerScene:
                     "/tool/mesh", vertices=vertices, faces=faces, color=TOOL_RGB
                 )
             self._tool_key = key
+        self._tool_hand = tool.hand if tool is not None else None
         if self._tool_frame is not None and tool is not None:
             grip = placements[tool.hand]
             self._tool_frame.position = grip.translation
@@ -219,9 +230,10 @@ class DesignerScene:
             loads = group_loads(assessment.dofs)
             for seg in human.segments:
                 placement = data.oMf[human.frame_id(seg.name)]
-                frame = self._frames[seg.name]
-                frame.position = placement.translation.copy()
-                frame.wxyz = rotation_to_wxyz(placement.rotation)
+                if not self.motion_posed:
+                    frame = self._frames[seg.name]
+                    frame.position = placement.translation.copy()
+                    frame.wxyz = rotation_to_wxyz(placement.rotation)
                 bucket = load_bucket(loads.get(seg.group, 0.0))
                 if self.buckets.get(seg.name) != bucket:
                     self._set_colour(seg.name, bucket)
@@ -229,10 +241,12 @@ class DesignerScene:
                 name: data.oMf[human.frame_id(name)].copy()
                 for name in (*DRAGGABLE_EFFECTORS, "head")
             }
-            self._show_tool(scenario, placements)
+            motion = self.motion_posed and bool(self._motion_grips)
+            self._show_tool(scenario, self._motion_grips if motion else placements)
             problems = self._show_workstation(scenario)
-            self._show_floor(assessment)
-            self._show_labels(assessment, human, data)
+            if not self.motion_posed:
+                self._show_floor(assessment)
+                self._show_labels(assessment, human, data)
             for effector, gizmo in self.gizmos.items():
                 if effector in self.dragging:
                     continue
@@ -241,6 +255,36 @@ class DesignerScene:
                     target.position_m if target is not None else placements[effector].translation
                 )
         return problems
+
+    def pose(self, human: HumanModel, q: np.ndarray) -> None:
+        """Pose the human's segments from a configuration (a recorded motion's frame).
+
+        The caller wraps this in ``server.atomic()`` with the rest of the frame's updates.
+        """
+        data = human.thread_data()
+        pin.framesForwardKinematics(human.model, data, np.asarray(q, dtype=float))
+        with self._lock:
+            if human is not self.human:
+                self._build_human(human)
+            for seg in human.segments:
+                placement = data.oMf[human.frame_id(seg.name)]
+                frame = self._frames[seg.name]
+                frame.position = placement.translation.copy()
+                frame.wxyz = rotation_to_wxyz(placement.rotation)
+            for label in self._labels:
+                label.visible = False
+            self._motion_grips = {
+                name: data.oMf[human.frame_id(name)].copy() for name in DRAGGABLE_EFFECTORS
+            }
+            if self._tool_frame is not None and self._tool_hand in self._motion_grips:
+                grip = self._motion_grips[self._tool_hand]
+                self._tool_frame.position = grip.translation
+                self._tool_frame.wxyz = rotation_to_wxyz(grip.rotation)
+
+    def frame_position(self, segment: str) -> tuple[float, float, float]:
+        """Where a segment's frame is now (tests read it)."""
+        with self._lock:
+            return tuple(float(c) for c in self._frames[segment].position)  # type: ignore[return-value]
 
     def _show_floor(self, assessment: Assessment) -> None:
         com = assessment.balance.get("com_m") or [0.0, 0.0, 0.0]
