@@ -6,6 +6,8 @@ import tempfile
 import pytest
 from playwright.sync_api import sync_playwright
 
+from app.web import start_app
+
 CHROMIUM = "/usr/bin/chromium"
 ARGS = [
     "--headless",
@@ -51,3 +53,15 @@ def open_viser_page(ctx, url: str):
         timeout=30_000,
     )
     return page
+
+
+@pytest.fixture()
+def designer(tmp_path):
+    """The designer on port 0 with its studies folder, its first full result published."""
+    server, app = start_app(None, tmp_path / "studies", port=0)
+    app.wait_for_version(0, 30, population=True)
+    try:
+        yield server, app
+    finally:
+        app.stop()
+        server.stop()

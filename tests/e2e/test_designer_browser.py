@@ -9,8 +9,6 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from app.web import start_app
-
 from .conftest import open_viser_page
 
 pytestmark = pytest.mark.e2e
@@ -28,17 +26,6 @@ JS_PROJECT = """([name, off]) => { const m = window.__viserMutable, o = m.nodeRe
 
 def _node_js(name: str, expr: str) -> str:
     return f"() => window.__viserMutable?.nodeRefFromName?.['{name}']?.{expr} ?? null"
-
-
-@pytest.fixture()
-def designer(tmp_path):
-    server, app = start_app(None, tmp_path / "studies", port=0)
-    app.wait_for_version(0, 30, population=True)
-    try:
-        yield server, app
-    finally:
-        app.stop()
-        server.stop()
 
 
 def _open(browser_context, server):

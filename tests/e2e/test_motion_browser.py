@@ -6,25 +6,12 @@ import time
 import numpy as np
 import pytest
 
-from app.web import start_app
-
 from .conftest import open_viser_page
 
 pytestmark = pytest.mark.e2e
 
 TIMEOUT_MS = 30_000
 FRAME_TEXT = re.compile(r"frame (\d+)/(\d+)")
-
-
-@pytest.fixture()
-def designer(tmp_path):
-    server, app = start_app(None, tmp_path / "studies", port=0)
-    app.wait_for_version(0, 30, population=True)
-    try:
-        yield server, app
-    finally:
-        app.stop()
-        server.stop()
 
 
 def _frame_in_page(page) -> int:
