@@ -25,6 +25,25 @@ class StudyFileError(ValueError):
     """A study name or file that cannot be used (bad name, unreadable, invalid)."""
 
 
+def checked_upload_name(
+    name: str, content: bytes, max_bytes: int, suffixes: tuple[str, ...], what: str
+) -> tuple[str, str]:
+    """``(safe file name, suffix)`` of an upload: size first, then type, then the name.
+
+    Raises:
+        StudyFileError: Over ``max_bytes``, a suffix not in ``suffixes``, or an unusable name.
+    """
+    if len(content) > max_bytes:
+        raise StudyFileError(
+            f"{name}: {len(content) / 2**20:.1f} MiB; {what} uploads are limited to "
+            f"{max_bytes // 2**20} MiB"
+        )
+    suffix = Path(str(name)).suffix.lower()
+    if suffix not in suffixes:
+        raise StudyFileError(f"{name}: unsupported type; upload one of {', '.join(suffixes)}")
+    return sanitise_name(name, suffix=suffix), suffix
+
+
 def sanitise_name(name: str, suffix: str = ".json", max_len: int = 80) -> str:
     """A safe file name from user text: letters, digits, ``_ - . space`` only, no leading dot.
 

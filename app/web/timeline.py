@@ -22,7 +22,7 @@ from app.scenario.schema import MotionSpec
 from app.workstation import resolve_inside
 from human_model import HumanModel
 
-from .studies import StudyFileError, sanitise_name
+from .studies import StudyFileError, checked_upload_name
 
 log = logging.getLogger(__name__)
 
@@ -88,16 +88,10 @@ def check_motion_upload(
     Raises:
         MotionUploadError: Too large (checked first), unsupported suffix, bad name or unreadable.
     """
-    if len(content) > MAX_MOTION_BYTES:
-        raise MotionUploadError(
-            f"{name}: {len(content) / 2**20:.1f} MiB; motion uploads are limited to "
-            f"{MAX_MOTION_BYTES // 2**20} MiB"
-        )
-    suffix = Path(str(name)).suffix.lower()
-    if suffix not in MOTION_SUFFIXES:
-        raise MotionUploadError(f"{name}: unsupported type; upload a .csv or .bvh file")
     try:
-        file_name = sanitise_name(name, suffix=suffix)
+        file_name, _ = checked_upload_name(
+            name, content, MAX_MOTION_BYTES, MOTION_SUFFIXES, "motion"
+        )
     except StudyFileError as exc:
         raise MotionUploadError(str(exc)) from exc
     relative = f"{MOTION_DIR}/{file_name}"

@@ -11,7 +11,7 @@ from app.scenario.io import write_atomic
 from app.scenario.schema import MeshObjectSpec
 from app.workstation import MESH_SUFFIXES, MeshError, load_mesh_bytes, resolve_inside
 
-from .studies import StudyFileError, sanitise_name
+from .studies import StudyFileError, checked_upload_name
 
 MAX_UPLOAD_BYTES = 50 * 1024 * 1024
 """Largest mesh upload accepted, bytes (checked before parsing)."""
@@ -41,16 +41,10 @@ def store_mesh_upload(studies_dir: Path, name: str, content: bytes) -> StoredMes
     Raises:
         UploadError: Too large (checked first), unsupported suffix, bad name or not a mesh.
     """
-    if len(content) > MAX_UPLOAD_BYTES:
-        raise UploadError(
-            f"{name}: {len(content) / 2**20:.1f} MiB; uploads are limited to "
-            f"{MAX_UPLOAD_BYTES // 2**20} MiB"
-        )
-    suffix = Path(str(name)).suffix.lower()
-    if suffix not in MESH_SUFFIXES:
-        raise UploadError(f"{name}: unsupported type; upload one of {', '.join(MESH_SUFFIXES)}")
     try:
-        file_name = sanitise_name(name, suffix=suffix)
+        file_name, suffix = checked_upload_name(
+            name, content, MAX_UPLOAD_BYTES, MESH_SUFFIXES, "mesh"
+        )
         mesh = load_mesh_bytes(content, suffix, f"upload {file_name}")
         path = resolve_inside(Path(studies_dir), f"{MESH_DIR}/{file_name}")
     except (MeshError, StudyFileError) as exc:
