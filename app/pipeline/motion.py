@@ -175,9 +175,8 @@ def assess_motion(scenario: Scenario, loaded: LoadedMotion) -> MotionAssessment:
     names = human.dof_names
     for i in range(traj.n_frames):
         angles = {name: float(qs[i, 7 + k]) for k, name in enumerate(names)}
-        for k, name in enumerate(names):
-            est = strength_model.estimate(name, float(torque[i, k]), angles)
-            strength[i, k] = float(worker_strength_Nm(est, worker.strength_z))
+        estimates = strength_model.estimate_all(dict(zip(names, torque[i], strict=True)), angles)
+        strength[i] = [float(worker_strength_Nm(estimates[n], worker.strength_z)) for n in names]
     relative = np.abs(torque) / strength
     warnings = [Warning_("motion_file", w) for w in loaded.warnings]
     warnings += [Warning_("quasi_static", w) for w in check.warnings]
