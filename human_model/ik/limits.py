@@ -19,11 +19,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import partial
+from functools import lru_cache, partial
 from typing import TypeVar
 
 import numpy as np
 
+from ..errors import InvalidPostureError
 from ..model import BASE_NQ, BASE_NV, HumanModel
 
 AT_LIMIT_RAD = 1e-9
@@ -68,6 +69,30 @@ class JointLimits:
     def of(cls, human: HumanModel) -> JointLimits:
         """The limits of ``human``'s angles."""
         return cls(human.lower_limits_rad, human.upper_limits_rad)
+
+    def holding(self, angle_index: np.ndarray, q: np.ndarray) -> JointLimits:
+        """These limits with the angles ``angle_index`` held where ``q`` has them.
+
+        A held angle's lower and upper limits are both its angle in ``q`` (clamped into its
+        own limits first), so every solver's limit handling keeps it exactly there: the step
+        that would move it is locked at 0 (:meth:`crossing`, :meth:`pushing_out`) and the
+        final projection (:meth:`clamp`) restores it.
+
+        Args:
+            angle_index: Indices into the angles (``q[BASE_NQ:]`` order) to hold.
+            q: The configuration whose angles are held.
+        """
+        if angle_index.size == 0:
+            return self
+        held = np.clip(
+            q[BASE_NQ + angle_index], self.lower_rad[angle_index], self.upper_rad[angle_index]
+        )
+        lower, upper = self.lower_rad.copy(), self.upper_rad.copy()
+        lower[angle_index] = held
+        upper[angle_index] = held
+        lower.setflags(write=False)
+        upper.setflags(write=False)
+        return JointLimits(lower, upper)
 
     @property
     def nv(self) -> int:
@@ -129,6 +154,28 @@ class JointLimits:
     ) -> Callable[[np.ndarray, LimitLocks], tuple[np.ndarray, float]]:
         """:meth:`pushing_out` with the limit masks bound: a rule for :func:`solve_with_locks`."""
         return partial(JointLimits.pushing_out, low, high)
+
+
+@lru_cache(maxsize=64)
+def _angle_index_of(dof_names: tuple[str, ...], locked: tuple[str, ...]) -> np.ndarray:
+    unknown = [name for name in locked if name not in dof_names]
+    if unknown:
+        raise InvalidPostureError(
+            f"locked DOF {unknown[0]!r} is not a DOF of the model; the DOF are: "
+            + ", ".join(dof_names)
+        )
+    index = np.array(sorted({dof_names.index(name) for name in locked}), dtype=np.int64)
+    index.setflags(write=False)
+    return index
+
+
+def locked_angle_index(human: HumanModel, locked_dofs: tuple[str, ...]) -> np.ndarray:
+    """Indices into the angles (``q[BASE_NQ:]`` order) of the DOF named ``locked_dofs``.
+
+    Raises:
+        InvalidPostureError: A name is not one of the model's DOF (the message lists them).
+    """
+    return _angle_index_of(human.dof_names, tuple(locked_dofs))
 
 
 def solve_with_locks(

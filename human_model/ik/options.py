@@ -50,6 +50,11 @@ class IKOptions:
     polish_factor: float = 50.0
     """When every primary error is below ``polish_factor`` times its tolerance, the secondary
     gradient is switched off so the last iterations converge quadratically."""
+    locked_dofs: tuple[str, ...] = ()
+    """DOF held at their angle in the start posture (``q_init``): the solve moves the others
+    only. A held DOF's limits are narrowed to that angle (:meth:`.limits.JointLimits.holding`),
+    so it stays there exactly. Names are the model's DOF names (:func:`locked_angle_index`
+    checks them)."""
     compiled_step: bool = True
     """Take each step with the compiled kernel (:mod:`.step_compiled`); False runs the pure
     numpy reference (:func:`.step.limited_step`), the same math to rounding."""

@@ -56,6 +56,7 @@ from ..posture import Posture
 from ..strength import JointStrengthModel
 from ..support import inside_convex
 from .limits import JointLimits, LimitLocks, solve_with_locks
+from .problem import solve_limits
 from .solver import IKOptions, IKResult, TargetLike, check_targets, solve_ik
 from .targets import IKTarget
 from .tasks import FrameTask, TaskStack
@@ -349,7 +350,9 @@ class _Optimizer:
         self.constraints = constraints
         self.posture = posture
         self.keep_cop_inside = keep_cop_inside
-        self.limits = JointLimits.of(human)
+        self.limits = solve_limits(
+            human, opts, posture.q
+        )  # locked DOF held where the DLS kept them
 
     def project(self, q: np.ndarray) -> np.ndarray | None:
         """Newton steps onto the tasks with the limits kept; None if it does not get there."""

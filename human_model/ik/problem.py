@@ -21,7 +21,7 @@ from ..errors import InvalidTargetError
 from ..kinematics import KinematicSnapshot
 from ..model import BASE_NQ, BASE_NV, FOOT_EFFECTORS, HumanModel
 from ..posture import Posture
-from .limits import JointLimits
+from .limits import JointLimits, locked_angle_index
 from .options import IKOptions
 from .result import IKResult, TaskResidual
 from .step import Level, StackedRows, StepSettings, limited_step
@@ -90,6 +90,18 @@ def _step_scale_for(
 def step_scale(human: HumanModel, joint_weights: tuple[tuple[str, float], ...]) -> np.ndarray:
     """``1 / sqrt(w)`` per tangent coordinate: the change of variables of the weighted step."""
     return _step_scale_for(human.dof_names, joint_weights)
+
+
+def solve_limits(human: HumanModel, opts: IKOptions, q_start: np.ndarray) -> JointLimits:
+    """The limits one solve keeps: the model's, with ``opts.locked_dofs`` held at ``q_start``.
+
+    Raises:
+        InvalidPostureError: A locked name is not a DOF of the model.
+    """
+    limits = JointLimits.of(human)
+    if not opts.locked_dofs:
+        return limits
+    return limits.holding(locked_angle_index(human, opts.locked_dofs), q_start)
 
 
 def checked_com_xy(com_target_xy: np.ndarray | tuple[float, float] | None) -> np.ndarray | None:
@@ -306,7 +318,7 @@ class IKProblem:
         ]
         ranked = stacks[: batch.n_primary]
         hold = stacks[batch.n_primary] if levels.third else None
-        limits = JointLimits.of(human)
+        limits = solve_limits(human, opts, posture.q)
         return cls(
             human=human,
             posture=posture,
@@ -356,6 +368,8 @@ class IKProblem:
         self.posture = posture
         self.tasks.retarget(posture, targets, com_xy)
         self.q_rest = q_rest
+        if self.options.locked_dofs:
+            self.limits = solve_limits(self.human, self.options, posture.q)
         self._write_sample()
         self._rows.retarget()
         self._polishing = False
@@ -460,7 +474,9 @@ class IKProblem:
                     pos = math.hypot(e[0], e[1], e[2])
                     rot = math.hypot(e[3], e[4], e[5]) if task.dim == 6 else 0.0
                 residuals[task.name] = TaskResidual(pos, rot, role)
-        on_limit = self.limits.angles_on_limit(posture.q)
+        on_limit = JointLimits.of(self.human).angles_on_limit(
+            posture.q
+        )  # model limits: held DOF are not on one
         return IKResult(
             q=np.array(posture.q),
             converged=converged,
