@@ -98,6 +98,8 @@ def posture_json(p: PostureResult) -> JsonObject:
                 for n, r in p.residuals.items()
             },
         )
+    if p.locked_dofs:
+        doc["locked_dofs"] = list(p.locked_dofs)
     return doc
 
 

@@ -233,14 +233,17 @@ def grid_postures(
     humans = [[human_for(a) for a in row] for row in grid]
     out: dict[tuple[int, int], ResolvedPosture] = {}
     task, stored = scenario.task, scenario.posture
-    if stored is None and task.targets and not predicts(task, stored):
+    solved = stored is None or stored.solve_targets
+    if solved and task.targets and not predicts(task, stored):
         for i, bodies in enumerate(humans):
             mid = resolve_posture(
-                bodies[1], task, None, scaled_start(bodies[1], worker_q), loads, GRID_IK_OPTIONS
+                bodies[1], task, stored, scaled_start(bodies[1], worker_q), loads, GRID_IK_OPTIONS
             )
             out[(i, 1)] = mid
             for j in (0, 2):
-                out[(i, j)] = resolve_posture(bodies[j], task, None, mid.q, loads, GRID_IK_OPTIONS)
+                out[(i, j)] = resolve_posture(
+                    bodies[j], task, stored, mid.q, loads, GRID_IK_OPTIONS
+                )
         return out
     for i, row in enumerate(grid):
         previous: np.ndarray | None = None

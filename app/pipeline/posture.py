@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -42,6 +42,8 @@ class ResolvedPosture:
     the prediction started from."""
     prediction: PredictionResult | None = None
     """The posture prediction, in ``predict`` mode (``q`` is then its posture)."""
+    locked_dofs: tuple[str, ...] = ()
+    """DOF the IK held at their stored angle (a stored posture solved with locks)."""
     snapshot: KinematicSnapshot = field(kw_only=True, repr=False, compare=False)
     """Kinematics of ``q``, computed once (the IK's final state when solved): the statics,
     scores and scene read it."""
@@ -129,22 +131,52 @@ def resolve_posture(
 ) -> ResolvedPosture:
     """The stored posture when given, else IK on the targets from ``q_start`` (neutral).
 
+    A stored posture with ``solve_targets`` (and targets to solve) is the start of the IK
+    instead, its ``locked_dofs`` held (:func:`solve_start`).
+
     The IK balances the body: the centre of mass is aimed (third priority) at the point that
     puts the centre of pressure between the feet given the loads at the target positions
     (:func:`balance_target_xy`). This is the ``dls`` posture mode; ``predict`` starts from it
     (:func:`app.pipeline.prediction.resolve_task_posture`).
     """
-    if stored is not None:
+    targets = ik_targets(task)
+    if stored is not None and not (stored.solve_targets and targets):
         q = stored_q(human, stored)
         return ResolvedPosture(q, "stored", None, snapshot=snapshot_of(human, q))
-    targets = ik_targets(task)
     if not targets:
         q = human.q_neutral()
         return ResolvedPosture(q, "neutral", None, snapshot=snapshot_of(human, q))
-    start = human.q_neutral() if q_start is None else q_start
+    start, ik_options = solve_start(human, stored, q_start, ik_options)
     com_xy = balance_target_xy(human, targets, start, loads)
     result = solve_ik(human, start, targets, ik_options, com_target_xy=com_xy)
-    return ResolvedPosture(result.q, "ik", result, snapshot=result.snapshot)
+    return ResolvedPosture(
+        result.q, "ik", result, locked_dofs=ik_options.locked_dofs, snapshot=result.snapshot
+    )
+
+
+def solve_start(
+    human: HumanModel,
+    stored: PostureSpec | None,
+    q_start: np.ndarray | None,
+    ik_options: IKOptions,
+) -> tuple[np.ndarray, IKOptions]:
+    """Where a target solve starts, and its settings, given a stored posture to solve from.
+
+    Without a stored posture: ``q_start`` (neutral by default) and ``ik_options``. With one
+    (``solve_targets``): the stored posture, or ``q_start`` with the locked angles set to the
+    stored ones when a warm start is given; the options hold ``stored.locked_dofs``.
+    """
+    if stored is None:
+        return (human.q_neutral() if q_start is None else q_start), ik_options
+    held = stored_q(human, stored)
+    if q_start is None:
+        start = held
+    else:
+        start = np.array(q_start, dtype=float)
+        for name in stored.locked_dofs:
+            i = human.dof_q_index(name)
+            start[i] = held[i]
+    return start, replace(ik_options, locked_dofs=tuple(stored.locked_dofs))
 
 
 UNREACHED_M = 0.005

@@ -34,6 +34,7 @@ from .posture import (
     ik_targets,
     resolve_posture,
     snapshot_of,
+    solve_start,
 )
 
 SECONDS_PER_MINUTE = 60.0
@@ -46,8 +47,12 @@ def prediction_weights(task: TaskSpec) -> PredictionWeights:
 
 
 def predicts(task: TaskSpec, stored: PostureSpec | None) -> bool:
-    """Whether the task's posture is predicted: ``predict`` mode, targets, no stored posture."""
-    return task.posture_mode == "predict" and stored is None and bool(task.targets)
+    """Whether the task's posture is predicted: ``predict`` mode, targets, and a posture to solve.
+
+    A stored posture is solved only with ``solve_targets`` (its locks kept); else it is used.
+    """
+    solvable = stored is None or stored.solve_targets
+    return task.posture_mode == "predict" and solvable and bool(task.targets)
 
 
 def resolve_task_posture(
@@ -66,7 +71,8 @@ def resolve_task_posture(
     Args:
         human: The worker's model.
         task: The task (targets, mode, weights).
-        stored: A stored posture (used as is, in either mode).
+        stored: A stored posture (used as is, in either mode, unless it is to be solved from:
+            ``solve_targets``, its locks held).
         strength: The worker's strength model (the effort divides each torque by it).
         strength_z: The worker's strength z-score.
         q_start: Start of the DLS solve (default: neutral).
@@ -81,7 +87,7 @@ def resolve_task_posture(
     if not predicts(task, stored):
         return resolve_posture(human, task, stored, q_start, loads, ik_options)
     targets = ik_targets(task)
-    start = human.q_neutral() if q_start is None else q_start
+    start, ik_options = solve_start(human, stored, q_start, ik_options)
     result = predict_posture(
         human,
         start,
@@ -94,7 +100,12 @@ def resolve_task_posture(
         com_target_xy=balance_target_xy(human, targets, start, loads),
     )
     return ResolvedPosture(
-        result.q, "predicted", result.ik, result, snapshot=snapshot_of(human, result.q)
+        result.q,
+        "predicted",
+        result.ik,
+        result,
+        locked_dofs=ik_options.locked_dofs,
+        snapshot=snapshot_of(human, result.q),
     )
 
 

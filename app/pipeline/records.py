@@ -71,6 +71,8 @@ class PostureResult:
     """IK iterations; None when no IK ran."""
     residuals: Mapping[str, TaskResidual] | None = None
     """Remaining error per IK task at the assessed posture; None when no IK ran."""
+    locked_dofs: tuple[str, ...] = ()
+    """DOF the IK held at their stored angle (set in the Posture panel or the scenario)."""
 
     @property
     def solved(self) -> bool:

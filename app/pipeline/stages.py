@@ -285,4 +285,5 @@ def posture_result(
         converged=posture.ik.converged,
         iterations=posture.ik.iterations,
         residuals=dict(residuals),
+        locked_dofs=posture.locked_dofs,
     )

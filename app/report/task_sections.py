@@ -176,6 +176,8 @@ def posture_section(assessment: Assessment) -> str:
             ("iterations", p.iterations),
         ]
     pairs.append(("largest target error (mm)", fmt(err * 1e3, 2) if err is not None else "–"))
+    if p.locked_dofs:
+        pairs.append(("locked joints (held at their set angle)", ", ".join(p.locked_dofs)))
     pairs.append(("pelvis position (m)", vec(p.pelvis_position_m)))
     parts = [kv("posture", pairs)]
     residuals = p.residuals

@@ -455,12 +455,35 @@ class PopulationSpec(_Strict):
 
 
 class PostureSpec(_Strict):
-    """A stored posture: joint angles in degrees and the pelvis placement."""
+    """A stored posture: joint angles in degrees, the pelvis placement, and locked joints.
+
+    With ``solve_targets`` false (the default) the angles are the posture and the task's
+    targets are not solved. With it true (what the designer's Posture panel saves) the IK meets
+    the task's targets starting from these angles, holding the ``locked_dofs`` exactly at
+    theirs and moving the others (``human_model.ik.IKOptions.locked_dofs``).
+    """
 
     angles_deg: dict[str, float] = Field(default_factory=dict)
     """DOF name to angle in degrees; DOF not listed take their neutral angle."""
     pelvis_position_m: Vec3 | None = None
     pelvis_orientation_wxyz: Quat | None = None
+    solve_targets: bool = False
+    """Solve the task's targets from this posture (True) or take it as it is (False)."""
+    locked_dofs: Annotated[
+        list[Annotated[str, Field(pattern=r"^[a-z0-9_]+$", max_length=40)]],
+        Field(max_length=100),
+    ] = Field(default_factory=list)
+    """DOF the IK holds at their angle in ``angles_deg`` (each must be listed there)."""
+
+    @model_validator(mode="after")
+    def _locked_are_listed(self) -> PostureSpec:
+        missing = [name for name in self.locked_dofs if name not in self.angles_deg]
+        if missing:
+            raise ValueError(
+                f"locked_dofs: {missing[0]!r} has no angle in angles_deg; a locked DOF is held "
+                "at its stored angle, so list it there"
+            )
+        return self
 
     _quat = field_validator("pelvis_orientation_wxyz")(_check_quaternion)
 

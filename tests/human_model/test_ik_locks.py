@@ -103,4 +103,6 @@ def test_the_predicted_posture_keeps_the_locks(human, random_posture):
     assert got.iterations > 0 and got.within_limits
     assert np.array_equal(_locked_angles(human, got.q, ARM), _locked_angles(human, start, ARM))
     free = predict_posture(human, start, {"right_hand": target}, **kw)
-    assert np.abs(_locked_angles(human, free.q, ARM) - _locked_angles(human, start, ARM)).max() > 1e-6
+    assert (
+        np.abs(_locked_angles(human, free.q, ARM) - _locked_angles(human, start, ARM)).max() > 1e-6
+    )
