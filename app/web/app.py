@@ -23,7 +23,7 @@ from human_model.strength import StrengthTables
 
 from .assessment_runner import AssessmentRunner, Request, Result, joint_curve
 from .blas import limit_blas_threads
-from .edits import InvalidEditError, target_of, with_target
+from .edits import InvalidEditError, target_of, with_gizmo_pose
 from .formatting import summary_markdown
 from .gizmo_events import GizmoPose
 from .panels.common import EditContext
@@ -32,6 +32,7 @@ from .panels.fatigue_panel import FatiguePanel
 from .panels.motion_panel import MotionPanel
 from .panels.optimise_panel import OptimisePanel
 from .panels.population_panel import PopulationPanel
+from .panels.posture_panel import PosturePanel
 from .panels.results_panel import ResultsPanel
 from .panels.study_panel import StudyPanel
 from .panels.task_panel import TaskPanel
@@ -113,6 +114,8 @@ class DesignerApp:
                     self.scene.workstation,
                     store.studies_dir,
                 )
+        with tabs.add_tab("Posture"):
+            self.posture_panel = PosturePanel(gui, self.ctx, self.latest_assessment)
         with tabs.add_tab("Results"):
             self.results_panel = ResultsPanel(gui)
         with tabs.add_tab("Fatigue"):
@@ -224,6 +227,7 @@ class DesignerApp:
                 if old is None or old.position_m != target.position_m:
                     gizmo.position = target.position_m
             self.workstation_panel.sync(scenario)
+            self.posture_panel.sync(scenario)
 
     # ------------------------------------------------------------ callbacks
     def _gizmo_callback(self, effector: str):  # noqa: ANN202 - viser callback factory
@@ -233,10 +237,10 @@ class DesignerApp:
                 self.scene.dragging.add(effector)
             elif phase == "end":
                 self.scene.dragging.discard(effector)
-            position = pose.position_m
+            position, wxyz = pose.position_m, pose.wxyz
             try:
                 self.state.update(
-                    lambda s: with_target(s, effector, position),
+                    lambda s: with_gizmo_pose(s, effector, position, wxyz),
                     f"gizmo:{effector}",
                     live=phase != "end",
                 )
@@ -258,6 +262,7 @@ class DesignerApp:
         if self.ctx.is_syncing():  # fired by our own write to the joint selector below
             return
         self.state.selected_joint = joint
+        self.posture_panel.select(joint)
         with self.ctx.syncing():
             value = joint if joint is not None else "most loaded"
             if (
@@ -321,6 +326,7 @@ class DesignerApp:
             self._show_fatigue(a, scenario)
             if not result.request.live:  # a drag never changes the worker
                 self.worker_panel.show(a, scenario)
+                self.posture_panel.show(a, scenario)
             if result.with_population:
                 self.population_panel.show(a.population)
         self.server.flush()

@@ -27,7 +27,7 @@ from human_model.meshes import segment_meshes
 from human_model.transforms import rotation_to_wxyz
 
 from .edits import DRAGGABLE_EFFECTORS, target_of
-from .formatting import LOAD_BUCKETS, bucket_colour, group_loads, load_bucket
+from .formatting import bucket_colour, group_loads, load_bucket
 from .viser_internals import set_node_pose, set_node_position
 from .workstation_view import WorkstationView
 
@@ -77,7 +77,7 @@ class DesignerScene:
         self._lock = threading.RLock()
         self.human: HumanModel | None = None
         self._frames: dict[str, viser.FrameHandle] = {}
-        self._bucket_meshes: dict[str, list[viser.MeshHandle]] = {}
+        self._meshes: dict[str, viser.MeshHandle] = {}
         self.buckets: dict[str, int] = {}
         """Current colour bucket of each segment (tests read it)."""
         self._tool_key: tuple | None = None
@@ -114,14 +114,14 @@ class DesignerScene:
 
     # ----------------------------------------------------------------- human
     def _build_human(self, human: HumanModel) -> None:
-        """One frame per segment, holding one mesh per load colour (only one visible).
+        """One frame per segment holding its mesh; a posture moves the frames only.
 
-        Switching colour then only toggles two visibilities instead of re-sending a mesh.
+        A load colour change sends the mesh's new colour (a few bytes), never the mesh again.
         """
         for frame in self._frames.values():
             frame.remove()
         self._frames.clear()
-        self._bucket_meshes.clear()
+        self._meshes.clear()
         self.buckets.clear()
         meshes = segment_meshes(human)
         for seg in human.segments:
@@ -129,26 +129,18 @@ class DesignerScene:
                 f"/human/{seg.name}", show_axes=False
             )
             vertices, faces = _mesh_arrays(meshes[seg.name])
-            handles = []
-            for bucket in range(len(LOAD_BUCKETS)):
-                handle = self.server.scene.add_mesh_simple(
-                    f"/human/{seg.name}/load_{bucket}",
-                    vertices=vertices,
-                    faces=faces,
-                    color=bucket_colour(bucket),
-                    visible=False,
-                )
-                handle.on_click(self._click_callback(seg.group))
-                handles.append(handle)
-            self._bucket_meshes[seg.name] = handles
+            handle = self.server.scene.add_mesh_simple(
+                f"/human/{seg.name}/mesh",
+                vertices=vertices,
+                faces=faces,
+                color=bucket_colour(0),
+            )
+            handle.on_click(self._click_callback(seg.group))
+            self._meshes[seg.name] = handle
         self.human = human
 
     def _set_colour(self, segment: str, bucket: int) -> None:
-        old = self.buckets.get(segment)
-        handles = self._bucket_meshes[segment]
-        if old is not None:
-            handles[old].visible = False
-        handles[bucket].visible = True
+        self._meshes[segment].color = bucket_colour(bucket)
         self.buckets[segment] = bucket
 
     def _click_callback(self, group: str):  # noqa: ANN202 - viser callback factory
@@ -217,12 +209,23 @@ class DesignerScene:
             for effector, gizmo in self.gizmos.items():
                 if effector in self.dragging:
                     continue
-                target = target_of(scenario, effector)
-                set_node_position(
-                    gizmo,
-                    target.position_m if target is not None else placements[effector].translation,
-                )
+                self._place_gizmo(gizmo, scenario, effector, placements[effector])
         return problems
+
+    @staticmethod
+    def _place_gizmo(
+        gizmo: viser.TransformControlsHandle, scenario: Scenario, effector: str, hand: pin.SE3
+    ) -> None:
+        """Put a target's gizmo on it: rotate rings only for a target with an orientation."""
+        target = target_of(scenario, effector)
+        if target is None:
+            set_node_position(gizmo, hand.translation)
+            return
+        oriented = target.orientation_wxyz is not None
+        if gizmo.disable_rotations == oriented:
+            gizmo.disable_rotations = not oriented
+        wxyz = target.orientation_wxyz if target.orientation_wxyz is not None else (1.0, 0, 0, 0)
+        set_node_pose(gizmo, target.position_m, wxyz)
 
     def pose(self, human: HumanModel, q: np.ndarray) -> None:
         """Pose the human's segments from a configuration (a recorded motion's frame).

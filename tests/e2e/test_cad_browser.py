@@ -38,7 +38,7 @@ def test_a_millimetre_table_is_life_size_and_a_click_on_it_moves_the_right_hand(
     page = open_viser_page(browser_context, f"http://127.0.0.1:{server.get_port()}/")
     try:
         page.wait_for_function(
-            _node_js("/human/r_upper_arm/load_3", "visible") + " === true", timeout=TIMEOUT_MS
+            _node_js("/human/r_upper_arm/mesh", "visible") + " === true", timeout=TIMEOUT_MS
         )
         n = len(app.state.scenario.workstation.objects)
         node = f"/workstation/object_{n}"

@@ -31,7 +31,7 @@ def _node_js(name: str, expr: str) -> str:
 def _open(browser_context, server):
     page = open_viser_page(browser_context, f"http://127.0.0.1:{server.get_port()}/")
     page.wait_for_function(
-        _node_js("/human/r_upper_arm/load_3", "visible") + " === true", timeout=TIMEOUT_MS
+        _node_js("/human/r_upper_arm/mesh", "visible") + " === true", timeout=TIMEOUT_MS
     )
     return page
 

@@ -70,7 +70,7 @@ def test_a_new_browser_receives_the_current_study(designer, ws_clients):
     client.wait_for(lambda m: m["type"] == "ReplayDoneMessage", TIMEOUT_S)
     msgs = client.messages()
     meshes = {m["name"] for m in msgs if m["type"] == "MeshMessage"}
-    assert {"/human/r_upper_arm/load_3", "/workstation/object_0/part_0", "/tool/mesh"} <= meshes
+    assert {"/human/r_upper_arm/mesh", "/workstation/object_0/part_0", "/tool/mesh"} <= meshes
     gizmos = {m["name"] for m in msgs if m["type"] == "TransformControlsMessage"}
     effectors = ("right_hand", "left_hand", "right_foot", "left_foot")
     assert gizmos == {f"/targets/{e}" for e in effectors} | {"/placement/gizmo"}
@@ -301,7 +301,7 @@ def test_clicking_a_segment_selects_its_joint_for_the_plots(designer, ws_clients
     a.send(
         {
             "type": "SceneNodeClickMessage",
-            "name": "/human/r_shank/load_1",
+            "name": "/human/r_shank/mesh",
             "instance_index": None,
             "ray_origin": (0.0, 0.0, 0.0),
             "ray_direction": (1.0, 0.0, 0.0),

@@ -7,12 +7,24 @@ into the workspace.
 """
 
 from .placement import clamp_position_delta as clamp_position_delta
+from .placement import with_gizmo_pose as with_gizmo_pose
 from .placement import with_motion as with_motion
 from .placement import with_object as with_object
 from .placement import with_object_pose as with_object_pose
 from .placement import with_objects_moved as with_objects_moved
 from .placement import with_target as with_target
 from .placement import with_target_pose as with_target_pose
+from .posture import BODY_PARTS as BODY_PARTS
+from .posture import HANDS as HANDS
+from .posture import joint_dofs as joint_dofs
+from .posture import limits_deg as limits_deg
+from .posture import locked_dofs as locked_dofs
+from .posture import part_dofs as part_dofs
+from .posture import with_dof_angle as with_dof_angle
+from .posture import with_hand_orientation as with_hand_orientation
+from .posture import with_joint_reset as with_joint_reset
+from .posture import with_locks as with_locks
+from .posture import with_posture_reset as with_posture_reset
 from .revalidation import target_of as target_of
 from .scores import LEGS_CHOICES as LEGS_CHOICES
 from .scores import LIFT_ASYMMETRY_RANGE_DEG as LIFT_ASYMMETRY_RANGE_DEG

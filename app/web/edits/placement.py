@@ -28,7 +28,11 @@ from .values import (
 
 
 def with_target(scenario: Scenario, effector: str, position: Any) -> Scenario:
-    """Move (or add) one effector target; the stored posture is dropped so IK runs."""
+    """Move (or add) one effector target, so the IK runs.
+
+    A posture taken as it is (stored, not solved) is dropped; one solved from with locks
+    (``solve_targets``, set in the Posture panel) is kept, so the locked joints stay put.
+    """
     effector = choice(effector, DRAGGABLE_EFFECTORS, "effector")
     pos = clamp_position(position, f"{effector} target")
     targets: dict[str, TargetSpec] = {str(k): v for k, v in scenario.task.targets.items()}
@@ -37,7 +41,9 @@ def with_target(scenario: Scenario, effector: str, position: Any) -> Scenario:
         old.model_copy(update={"position_m": pos}) if old else TargetSpec(position_m=pos)
     )
     task = scenario.task.model_copy(update={"targets": targets})
-    return scenario.model_copy(update={"task": task, "posture": None})
+    posture = scenario.posture
+    kept = posture if posture is not None and posture.solve_targets else None
+    return scenario.model_copy(update={"task": task, "posture": kept})
 
 
 def with_target_pose(scenario: Scenario, effector: str, position: Any, wxyz: Any) -> Scenario:
@@ -49,6 +55,17 @@ def with_target_pose(scenario: Scenario, effector: str, position: Any, wxyz: Any
     targets[name] = targets[name].model_copy(update={"orientation_wxyz": q})  # type: ignore[index]
     task = moved.task.model_copy(update={"targets": targets})
     return moved.model_copy(update={"task": task})
+
+
+def with_gizmo_pose(scenario: Scenario, effector: str, position: Any, wxyz: Any) -> Scenario:
+    """A target gizmo's drag: its position, and its orientation when the target has one.
+
+    A position-only target ignores the gizmo's rotation (its rotate rings are hidden).
+    """
+    target = scenario.task.targets.get(effector)  # type: ignore[call-overload]
+    if target is not None and target.orientation_wxyz is not None:
+        return with_target_pose(scenario, effector, position, wxyz)
+    return with_target(scenario, effector, position)
 
 
 def with_object_pose(scenario: Scenario, index: Any, position: Any, wxyz: Any) -> Scenario:
