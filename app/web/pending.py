@@ -15,6 +15,10 @@ machine, issue 6). So:
   callback has finished (only the callback's own thread may write it meanwhile, to put back a
   value it refuses), so two quick values of one input are applied one after the other and
   the last one read is the newest (viser's pool may run the two callbacks in either order);
+  a callback that finds every arrived value already read runs nothing: the input then holds
+  what the earlier callback left (a refused value put back), which is not a browser's value
+  (an input whose edit is not idempotent, such as a Posture slider that locks its joint at
+  the value, would otherwise lock it at the restored angle);
 - when viser stores a value and no callback will run (its browser left, or viser failed after
   storing), the input is put back to the study's value at once.
 
@@ -96,7 +100,11 @@ class PendingInputs:
             with input_lock:
                 sequence = self._begin_read(uuid)
                 try:
-                    callback(event)
+                    if sequence > self._consumed_sequence(uuid):
+                        callback(event)
+                    # else an earlier callback already read every value that has arrived (and
+                    # may have put a refused one back): reading again would take the value it
+                    # restored for a browser's
                 finally:
                     self._end_read(uuid, sequence)
 
@@ -145,6 +153,11 @@ class PendingInputs:
             sequence = 0 if arrival is None else arrival.sequence
             self._reading[uuid] = (threading.get_ident(), sequence)
             return sequence
+
+    def _consumed_sequence(self, uuid: str) -> int:
+        """The newest arrival of ``uuid`` a finished callback has read (0: none)."""
+        with self._lock:
+            return self._consumed.get(uuid, 0)
 
     def _end_read(self, uuid: str, sequence: int) -> None:
         """The callback is done: the values it read are no longer pending."""

@@ -101,6 +101,8 @@ class PosturePanel:
                             initial_value=min(max(0.0, lo), hi),
                             hint=self._hints[dof],
                         )
+        self._joint_shown = "r_elbow"
+        """The joint whose sliders are at the top."""
         self._angles_deg: dict[str, float] = {}
         """The angles shown (the newest non-live assessment's), degrees."""
         self._bind_all()
@@ -108,46 +110,54 @@ class PosturePanel:
 
     # ----------------------------------------------------------------- wiring
     def _bind_all(self) -> None:
+        # every study input goes through ctx.watch: a value put back after a refusal can then
+        # never be read by the next queued callback as the browser's (app.web.pending)
         for dof, slider in self.sliders.items():
-            slider.on_update(self._slider_callback(partial(_same, dof), slider))
+            self._watch_slider(slider, partial(_same, dof))
         for k, slot in enumerate(self.slots):
-            slot.on_update(self._slider_callback(partial(self._slot_dof, k), slot))
+            self._watch_slider(slot, partial(self._slot_dof, k))
         for joint, box in self.joint_locks.items():
-            box.on_update(self._lock_callback(partial(self._joints.__getitem__, joint), box))
+            self._watch_lock(box, partial(self._joints.__getitem__, joint))
         for part, box in self.part_locks.items():
-            box.on_update(self._lock_callback(partial(part_dofs, part), box))
-        self.joint_lock.on_update(
-            self._lock_callback(lambda: self._joints[self.joint.value], self.joint_lock)
-        )
+            self._watch_lock(box, partial(part_dofs, part))
+        self._watch_lock(self.joint_lock, lambda: self._joints.get(self._joint_shown, ()))
         self.joint.on_update(self._joint_chosen)
         self.joint_reset.on_click(self._reset_joint)
         self.reset_all.on_click(self._reset_all)
         for hand, box in self.oriented.items():
-            box.on_update(self._orientation_callback(hand, box))
+            field = Field(box, partial(_oriented, hand=hand))
+            self.ctx.watch(field, self._orientation_callback(hand, field))
 
     def _slot_dof(self, k: int) -> str | None:
         dofs = self._joints.get(self.joint.value, ())
         return dofs[k] if k < len(dofs) else None
 
-    def _slider_callback(self, dof_of: Callable[[], str | None], handle: viser.GuiSliderHandle):  # noqa: ANN202
+    def _watch_slider(
+        self, handle: viser.GuiSliderHandle[float], dof_of: Callable[[], str | None]
+    ) -> None:
+        field = Field(handle, lambda _s: self._shown_angle(dof_of()))
+
         def callback(event: viser.GuiEvent) -> None:
             dof = dof_of()
-            if dof is None or self.ctx.is_syncing():
+            if dof is None:
                 return
             value = event.target.value
-            field = Field(handle, lambda _s: self._angles_deg.get(dof))
             self.ctx.apply(
                 event, lambda s: with_dof_angle(s, dof, value), f"gui:posture.{dof}", field
             )
 
-        return callback
+        self.ctx.watch(field, callback)
 
-    def _lock_callback(self, dofs_of: Callable[[], tuple[str, ...]], box: viser.GuiCheckboxHandle):  # noqa: ANN202
+    def _shown_angle(self, dof: str | None) -> float | None:
+        return None if dof is None else self._angles_deg.get(dof)
+
+    def _watch_lock(
+        self, box: viser.GuiCheckboxHandle, dofs_of: Callable[[], tuple[str, ...]]
+    ) -> None:
+        field = Field(box, lambda s: _all_locked(s, dofs_of()))
+
         def callback(event: viser.GuiEvent) -> None:
-            if self.ctx.is_syncing():
-                return
             dofs, lock = dofs_of(), event.target.value
-            field = Field(box, lambda s: all(d in locked_dofs(s) for d in dofs))
             self.ctx.apply(
                 event,
                 lambda s: with_locks(s, dofs, lock, self._angles_deg),
@@ -155,20 +165,18 @@ class PosturePanel:
                 field,
             )
 
-        return callback
+        self.ctx.watch(field, callback)
 
-    def _orientation_callback(self, hand: str, box: viser.GuiCheckboxHandle):  # noqa: ANN202
+    def _orientation_callback(self, hand: str, field: Field):  # noqa: ANN202
         def callback(event: viser.GuiEvent) -> None:
-            if self.ctx.is_syncing():
-                return
             assessment = self._latest()
             if assessment is None or assessment.kinematics is None:
+                self.ctx.restore(field)
                 return
             placement = assessment.kinematics.frame(hand)
             position = tuple(float(c) for c in placement.translation)
             wxyz = tuple(float(c) for c in rotation_to_wxyz(placement.rotation))
             on = event.target.value
-            field = Field(box, lambda s: _oriented(s, hand))
             self.ctx.apply(
                 event,
                 lambda s: with_hand_orientation(s, hand, on, position, wxyz),
@@ -179,10 +187,17 @@ class PosturePanel:
         return callback
 
     def _joint_chosen(self, _event: viser.GuiEvent) -> None:
-        self._show_joint(self.joint.value)
+        if self.ctx.is_syncing():
+            return
+        joint = self.joint.value
+        if joint not in self._joints:  # a value no browser GUI can send: put the shown one back
+            with self.ctx.syncing():
+                self.joint.value = self._joint_shown  # type: ignore[misc]
+            return
+        self._show_joint(joint)
 
     def _reset_joint(self, event: viser.GuiEvent) -> None:
-        joint = self.joint.value
+        joint = self._joint_shown
         self.ctx.apply(event, lambda s: with_joint_reset(s, joint), "gui:posture.reset_joint")
 
     def _reset_all(self, event: viser.GuiEvent) -> None:
@@ -199,6 +214,8 @@ class PosturePanel:
         self._show_joint(joint)
 
     def _show_joint(self, joint: str) -> None:
+        """The joint's DOF in the top sliders (labels, limits, angles) and its lock."""
+        self._joint_shown = joint
         dofs = self._joints.get(joint, ())
         with self.ctx.syncing():
             for k, slot in enumerate(self.slots):
@@ -209,26 +226,29 @@ class PosturePanel:
                 slot.label = dofs[k]
                 slot.min, slot.max = round(lo, 3), round(hi, 3)
                 slot.hint = self._hints[dofs[k]]
-                _write(slot, self._angles_deg.get(dofs[k]))
+                self._write(slot, self._angles_deg.get(dofs[k]))
                 slot.visible = True
-            self.joint_lock.value = bool(dofs) and all(  # type: ignore[misc]
-                d in self._locked for d in dofs
-            )
+            self.ctx.write(self.joint_lock, _all_locked(self.ctx.state.scenario, dofs))
 
-    @property
-    def _locked(self) -> tuple[str, ...]:
-        return locked_dofs(self.ctx.state.scenario)
+    def _write(self, slider: viser.GuiSliderHandle[float], angle_deg: float | None) -> None:
+        """Show an angle (rounded), clamped into the slider's range; nothing when unknown."""
+        if angle_deg is None or not math.isfinite(angle_deg):
+            return
+        value = round(min(max(angle_deg, slider.min), slider.max), SHOWN_DECIMALS)
+        current = slider.value
+        if not (isinstance(current, float) and abs(current - value) <= 10.0**-SHOWN_DECIMALS / 2):
+            self.ctx.write(slider, value)
 
     def sync(self, scenario: Scenario) -> None:
         """Show the study's locks and hand orientations."""
         locked = set(locked_dofs(scenario))
         with self.ctx.syncing():
             for joint, box in self.joint_locks.items():
-                _set(box, all(d in locked for d in self._joints[joint]))
+                self.ctx.write(box, all(d in locked for d in self._joints[joint]))
             for part, box in self.part_locks.items():
-                _set(box, all(d in locked for d in part_dofs(part)))
+                self.ctx.write(box, all(d in locked for d in part_dofs(part)))
             for hand, box in self.oriented.items():
-                _set(box, _oriented(scenario, hand))
+                self.ctx.write(box, _oriented(scenario, hand))
         self._show_joint(self.joint.value)
 
     def show(self, assessment: Assessment, scenario: Scenario) -> None:
@@ -236,7 +256,7 @@ class PosturePanel:
         self._angles_deg = dict(assessment.posture.angles_deg)
         with self.ctx.syncing():
             for dof, slider in self.sliders.items():
-                _write(slider, self._angles_deg.get(dof))
+                self._write(slider, self._angles_deg.get(dof))
         self.status.content = status_markdown(assessment, scenario)
         self.sync(scenario)
 
@@ -245,23 +265,14 @@ def _same(dof: str) -> str | None:
     return dof
 
 
+def _all_locked(scenario: Scenario, dofs: tuple[str, ...]) -> bool:
+    locked = locked_dofs(scenario)
+    return bool(dofs) and all(d in locked for d in dofs)
+
+
 def _oriented(scenario: Scenario, hand: str) -> bool:
     target = scenario.task.targets.get(hand)  # type: ignore[call-overload]
     return target is not None and target.orientation_wxyz is not None
-
-
-def _set(handle: viser.GuiCheckboxHandle, value: bool) -> None:
-    if handle.value != value:
-        handle.value = value  # type: ignore[misc]
-
-
-def _write(slider: viser.GuiSliderHandle[float], angle_deg: float | None) -> None:
-    """Show an angle (rounded), clamped into the slider's range; nothing when unknown."""
-    if angle_deg is None or not math.isfinite(angle_deg):
-        return
-    value = round(min(max(angle_deg, slider.min), slider.max), SHOWN_DECIMALS)
-    if abs(slider.value - value) > 10.0**-SHOWN_DECIMALS / 2:
-        slider.value = value  # type: ignore[misc]
 
 
 def status_markdown(assessment: Assessment, scenario: Scenario) -> str:
