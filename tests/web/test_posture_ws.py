@@ -169,9 +169,9 @@ def test_clicking_a_segment_shows_its_joint_sliders(designer, ws_clients):
         }
     )
     panel = app.posture_panel
+    hip = list(joint_dofs()["l_hip"])
     wait_until(lambda: panel.joint.value == "l_hip")
-    labels = [s.label for s in panel.slots if s.visible]
-    assert labels == list(joint_dofs()["l_hip"])
+    wait_until(lambda: [s.label for s in panel.slots if s.visible] == hip)
     # the slot slider edits the DOF it shows
     a.send(gui(panel.slots[0], 15.0))
     wait_until(lambda: app.state.scenario.posture is not None)
