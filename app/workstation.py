@@ -5,10 +5,13 @@ Built-in meshes are made with trimesh in their own local frame (metres, +z up):
 - ``fuselage_section``: a 120 degree arc of an aircraft fuselage barrel, radius 1.98 m (about an
   A320's), 1.2 m long, axis along local y, the arc facing local -x (toward the worker);
 - ``fuselage_junction_holes``: the rivet holes of the orbital junction (local y = 0) on that arc,
-  every 4 degrees, as small discs;
-- ``drill``: a 5 kg class pistol drill in the hand frame, body and bit along the forearm (-z),
-  the bit tip 0.30 m from the grip;
-- ``workbench``: a 1.2 x 0.7 m bench, top at 0.9 m.
+  every 4 degrees, as dark discs through the skin that stand out of both its faces
+  (:mod:`app.junction_holes`: numbering, the hole being drilled);
+- ``drill``: a 5 kg class pistol drill in the hand frame: grip in the fist, motor and chuck above
+  the index finger, bit distal along the forearm (:mod:`app.drill_mesh`);
+- ``workbench``: a 1.2 x 0.7 m bench, top at 0.9 m;
+- ``platform`` and ``foot_markings``: a floor plate and foot outlines at floor level
+  (:mod:`app.floor_plate`).
 
 CAD files come in through :func:`import_cad` (:mod:`app.cad`): units, axes, named parts.
 """
@@ -35,13 +38,20 @@ from app.cad import (
 )
 from app.cad.importer import UpChoice
 from app.cad.topology import edge_topology, merge_vertices
+from app.drill_mesh import DRILL_TIP_FROM_GRIP_M, drill_mesh
+from app.floor_plate import foot_markings_mesh, platform_mesh
+from app.junction_holes import (
+    FUSELAGE_RADIUS_M,
+    HOLE_ARC_DEG,
+    HOLE_RADIUS_M,
+    HOLE_SPACING_DEG,
+    SKIN_THICKNESS_M,
+    hole_angles_deg,
+    hole_normals_local,
+    hole_positions_local,
+)
 
-FUSELAGE_RADIUS_M = 1.98
 FUSELAGE_LENGTH_M = 1.2
-HOLE_SPACING_DEG = 4.0
-HOLE_ARC_DEG = 60.0
-DRILL_TIP_FROM_GRIP_M = 0.30
-"""Distance from the grip to the drill bit tip, metres."""
 FUSELAGE_POSITION_M = (0.68 + FUSELAGE_RADIUS_M, -0.2, 1.25)
 """Where the default scenarios put the fuselage section: the skin at 0.68 m in front of the
 worker, 1.25 m up, the junction 0.2 m to the worker's right."""
@@ -53,26 +63,6 @@ MESH_SUFFIXES = CAD_SUFFIXES
 """Mesh and CAD file types accepted (STEP through cascadio)."""
 
 
-def hole_angles_deg() -> np.ndarray:
-    """Angles of the junction holes from the point facing the worker, degrees (+ = up)."""
-    n = int(HOLE_ARC_DEG // HOLE_SPACING_DEG)
-    return np.arange(-n, n + 1) * HOLE_SPACING_DEG
-
-
-def hole_positions_local() -> np.ndarray:
-    """Junction holes in the fuselage section's frame, metres: ``(-R cos a, 0, R sin a)``."""
-    a = np.radians(hole_angles_deg())
-    return np.column_stack(
-        [-FUSELAGE_RADIUS_M * np.cos(a), np.zeros_like(a), FUSELAGE_RADIUS_M * np.sin(a)]
-    )
-
-
-def hole_normals_local() -> np.ndarray:
-    """Outward normals of the skin at the holes (pointing toward the worker)."""
-    p = hole_positions_local()
-    return p / np.linalg.norm(p, axis=1, keepdims=True)
-
-
 def _as_trimesh(mesh: object) -> trimesh.Trimesh:
     assert isinstance(mesh, trimesh.Trimesh)
     return mesh
@@ -80,7 +70,7 @@ def _as_trimesh(mesh: object) -> trimesh.Trimesh:
 
 def _fuselage_section() -> trimesh.Trimesh:
     arc = np.radians(np.linspace(-HOLE_ARC_DEG, HOLE_ARC_DEG, 49))
-    r_in, r_out = FUSELAGE_RADIUS_M, FUSELAGE_RADIUS_M + 0.02
+    r_in, r_out = FUSELAGE_RADIUS_M, FUSELAGE_RADIUS_M + SKIN_THICKNESS_M
     ys = (-0.5 * FUSELAGE_LENGTH_M, 0.5 * FUSELAGE_LENGTH_M)
     verts = []
     for r in (r_in, r_out):
@@ -104,25 +94,20 @@ def _fuselage_section() -> trimesh.Trimesh:
     return trimesh.Trimesh(verts_arr, np.array(faces), process=True)
 
 
+HOLE_PROUD_M = 0.003
+"""The hole discs stand this far out of each face of the skin (seen from either side)."""
+
+
 def _junction_holes() -> trimesh.Trimesh:
+    """One dark disc per hole through the skin (radii ``R`` to ``R + t``), proud of both faces."""
     parts = []
+    height = SKIN_THICKNESS_M + 2 * HOLE_PROUD_M
     for p, nrm in zip(hole_positions_local(), hole_normals_local(), strict=True):
-        disc = trimesh.creation.cylinder(radius=0.012, height=0.004, sections=16)
+        disc = trimesh.creation.cylinder(radius=HOLE_RADIUS_M, height=height, sections=20)
         disc.apply_transform(trimesh.geometry.align_vectors([0, 0, 1], nrm))
-        disc.apply_translation(p + 0.004 * nrm)
+        disc.apply_translation(p + 0.5 * SKIN_THICKNESS_M * nrm)
         parts.append(disc)
     return _as_trimesh(trimesh.util.concatenate(parts))
-
-
-def _drill() -> trimesh.Trimesh:
-    """A pistol drill in the hand frame: grip at the origin, body and bit along the forearm (-z)."""
-    body = trimesh.creation.box(extents=[0.09, 0.07, 0.24])
-    body.apply_translation([0.0, 0.0, -0.10])
-    handle = trimesh.creation.box(extents=[0.05, 0.05, 0.10])
-    handle.apply_translation([0.0, 0.0, 0.02])
-    bit = trimesh.creation.cylinder(radius=0.004, height=0.08, sections=12)
-    bit.apply_translation([0.0, 0.0, -0.26])  # tip at -0.30 m = DRILL_TIP_FROM_GRIP_M
-    return _as_trimesh(trimesh.util.concatenate([body, handle, bit]))
 
 
 def _workbench() -> trimesh.Trimesh:
@@ -140,8 +125,10 @@ def _workbench() -> trimesh.Trimesh:
 BUILTIN_MESHES: dict[str, Callable[[], trimesh.Trimesh]] = {
     "fuselage_section": _fuselage_section,
     "fuselage_junction_holes": _junction_holes,
-    "drill": _drill,
+    "drill": drill_mesh,
     "workbench": _workbench,
+    "platform": platform_mesh,
+    "foot_markings": foot_markings_mesh,
 }
 """Built-in mesh name to its builder."""
 
@@ -283,6 +270,11 @@ def load_mesh_file(
 
 __all__ = [
     "BUILTIN_MESHES",
+    "DRILL_TIP_FROM_GRIP_M",
+    "FUSELAGE_POSITION_M",
+    "FUSELAGE_RADIUS_M",
+    "HOLE_ARC_DEG",
+    "HOLE_SPACING_DEG",
     "MAX_MESH_BYTES",
     "MAX_MESH_FACES",
     "MESH_SUFFIXES",
@@ -291,6 +283,9 @@ __all__ = [
     "MeshError",
     "builtin_mesh",
     "check_mesh",
+    "hole_angles_deg",
+    "hole_normals_local",
+    "hole_positions_local",
     "import_cad",
     "load_mesh_bytes",
     "load_mesh_file",

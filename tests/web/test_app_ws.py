@@ -275,23 +275,24 @@ def test_uploading_a_mesh_adds_an_object_with_a_placement_gizmo(designer, ws_cli
     buf = io.BytesIO()
     trimesh.creation.box(extents=(0.3, 0.3, 0.3)).export(buf, file_type="stl")
     uid = app.study_panel.upload_mesh._impl.uuid
+    n = len(app.state.scenario.workstation.objects)
     for msg in upload_messages(uid, str(uuid.uuid4()), "../../bracket.stl", buf.getvalue()):
         a.send(msg)
-    _wait_until(lambda: len(app.state.scenario.workstation.objects) == 3)
-    obj = app.state.scenario.workstation.objects[2]
+    _wait_until(lambda: len(app.state.scenario.workstation.objects) == n + 1)
+    obj = app.state.scenario.workstation.objects[n]
     assert obj.file == "meshes/bracket.stl"
     assert (app.store.studies_dir / "meshes" / "bracket.stl").is_file()
     panel = app.workstation_panel
     _wait_until(lambda: panel.selection.value == "bracket" and panel.gizmo.visible)
     _drag(a, "/placement/gizmo", [(1.0, 0.5, 0.2), (1.2, 0.5, 99.0)])
-    _wait_until(lambda: app.state.scenario.workstation.objects[2].position_m == (1.2, 0.5, 2.5))
-    # not a mesh: refused with a message, the study keeps its three objects
+    _wait_until(lambda: app.state.scenario.workstation.objects[n].position_m == (1.2, 0.5, 2.5))
+    # not a mesh: refused with a message, the study keeps its objects
     start = a.count()
     for msg in upload_messages(uid, str(uuid.uuid4()), "junk.ply", b"garbage"):
         a.send(msg)
     note = a.wait_for(_note("Mesh not imported"), TIMEOUT_S, start=start)
     assert "Mesh not imported" in note.message["props"]["title"]
-    assert len(app.state.scenario.workstation.objects) == 3
+    assert len(app.state.scenario.workstation.objects) == n + 1
 
 
 def test_clicking_a_segment_selects_its_joint_for_the_plots(designer, ws_clients):
