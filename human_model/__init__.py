@@ -18,6 +18,8 @@ from .kinematics import MissingJacobianError as MissingJacobianError
 from .model import HumanModel as HumanModel
 from .model import SegmentBody as SegmentBody
 from .posture import Posture as Posture
+from .reach import ReachEnvelope as ReachEnvelope
+from .reach import reach_envelope as reach_envelope
 from .segments import BodyDimensions as BodyDimensions
 from .strength import JointStrengthModel as JointStrengthModel
 from .strength import StrengthEstimate as StrengthEstimate
@@ -41,8 +43,10 @@ __all__ = [
     "KinematicState",
     "MissingJacobianError",
     "Posture",
+    "ReachEnvelope",
     "SegmentBody",
     "StrengthEstimate",
     "StrengthTables",
     "load_strength_tables",
+    "reach_envelope",
 ]
