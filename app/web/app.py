@@ -35,6 +35,7 @@ from .panels.population_panel import PopulationPanel
 from .panels.results_panel import ResultsPanel
 from .panels.study_panel import StudyPanel
 from .panels.task_panel import TaskPanel
+from .panels.view_panel import ViewPanel
 from .panels.whatif_panel import VARIABLES, WhatIfPanel
 from .panels.worker_panel import WorkerPanel
 from .panels.workstation_panel import WorkstationPanel
@@ -144,6 +145,9 @@ class DesignerApp:
             )
             self.presentation = gui.add_checkbox("Presentation mode", initial_value=False)
             self.presentation.on_update(self._presentation)
+        with tabs.add_tab("View"):
+            overlays = self.scene.overlays
+            self.view_panel = ViewPanel(gui, lambda: overlays.placements, overlays.reach)
         for effector, gizmo in self.scene.gizmos.items():
             gizmo.on_update(self.ctx.gizmo_events.wrap(self._gizmo_callback(effector)))
         self.runner = AssessmentRunner(self._on_result)

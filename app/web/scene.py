@@ -28,6 +28,7 @@ from human_model.transforms import rotation_to_wxyz
 
 from .edits import DRAGGABLE_EFFECTORS, target_of
 from .formatting import LOAD_BUCKETS, bucket_colour, group_loads, load_bucket
+from .scene_overlays import SceneOverlays
 from .viser_internals import set_node_pose, set_node_position
 from .workstation_view import WorkstationView
 
@@ -84,6 +85,7 @@ class DesignerScene:
         self._tool_frame: viser.FrameHandle | None = None
         self.workstation = WorkstationView(server, studies_dir)
         """The workstation's objects and parts (and picking on them)."""
+        self.overlays = SceneOverlays(server)  # missed targets, hole numbers, reach envelope
         self._labels: list[viser.LabelHandle] = []
         self.font_scale = 1.0
         self.gizmos: dict[str, viser.TransformControlsHandle] = {}
@@ -214,6 +216,7 @@ class DesignerScene:
             if not self.motion_posed:
                 self._show_floor(assessment)
                 self._show_labels(assessment, human, kin)
+                self.overlays.show(assessment, scenario, human, kin, placements)
             for effector, gizmo in self.gizmos.items():
                 if effector in self.dragging:
                     continue
