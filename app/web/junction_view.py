@@ -33,7 +33,7 @@ LABEL_OFFSET_M = (0.0, 0.03, 0.0)
 """Where a hole's label sits from the hole, in the fuselage frame (along its axis), metres."""
 LABEL_PROUD_M = 0.01
 """Labels sit this far out of the skin's worker-side face (so the skin does not hide them)."""
-LABEL_FONT_SCALE = 0.55
+LABEL_FONT_SCALE = 0.85
 DRILLED_RGB = (255, 120, 0)
 DRILLED_RING_PROUD_M = 0.006
 """The drilled-hole ring sits this far out of the skin's worker-side face, metres."""
