@@ -21,7 +21,7 @@ SKIN_THICKNESS_M = 0.02
 HOLE_SPACING_DEG = 4.0
 HOLE_ARC_DEG = 60.0
 """The holes run from ``-HOLE_ARC_DEG`` to ``+HOLE_ARC_DEG`` (0 faces the worker)."""
-HOLE_RADIUS_M = 0.012
+HOLE_RADIUS_M = 0.015
 """Radius of the discs drawn for the holes (larger than a rivet hole, to be seen), metres."""
 DRILLED_HOLE_MAX_DISTANCE_M = 0.10
 """A hole further than this from the bit tip is not being drilled, metres."""

@@ -3,7 +3,7 @@
 Every other hole (odd numbers) gets a small label beside it, offset along the fuselage axis
 so it does not cover the hole; the hole being drilled (:func:`app.junction_holes.drilled_hole`,
 the hole nearest the drill's bit tip) gets a bright ring on the worker's side of the skin and
-its label even when its number is even. Only what changed is sent.
+the label ``<n> · drilling``, even when its number is even. Only what changed is sent.
 """
 
 from __future__ import annotations
@@ -29,8 +29,9 @@ from human_model.transforms import rotation_to_wxyz, wxyz_to_rotation
 
 HOLES_BUILTIN = "fuselage_junction_holes"
 DRILL_BUILTIN = "drill"
-LABEL_OFFSET_M = (0.0, 0.03, 0.0)
-"""Where a hole's label sits from the hole, in the fuselage frame (along its axis), metres."""
+LABEL_OFFSET_M = (0.0, -0.025, 0.0)
+"""Where a hole's label sits from the hole, in the fuselage frame (along its axis, toward the
+default camera), metres."""
 LABEL_PROUD_M = 0.01
 """Labels sit this far out of the skin's worker-side face (so the skin does not hide them)."""
 LABEL_FONT_SCALE = 0.85
@@ -47,6 +48,11 @@ def holes_object(scenario: Scenario) -> MeshObjectSpec | None:
 def labelled(number: int, drilled: bool) -> bool:
     """Whether hole ``number`` gets a label: odd numbers, and the hole being drilled."""
     return drilled or number % 2 == 1
+
+
+def label_text(number: int, drilled: bool) -> str:
+    """A hole's label: its number, and ``drilling`` beside the hole being drilled."""
+    return f"{number} · drilling" if drilled else str(number)
 
 
 def _ring_mesh() -> tuple[np.ndarray, np.ndarray]:
@@ -97,8 +103,8 @@ class JunctionHolesView:
                         f"/overlays/holes/label_{number}",
                         text=str(number),
                         font_screen_scale=LABEL_FONT_SCALE,
-                        depth_test=True,
-                        anchor="center-left",
+                        depth_test=False,  # a billboard at a grazing angle dips into the skin
+                        anchor="center-right",
                     )
                 )
             self.labels[k].position = spots[k]
@@ -136,6 +142,9 @@ class JunctionHolesView:
             visible = labelled(numbers[k], k == drilled)
             if label.visible != visible:
                 label.visible = visible
+            text = label_text(numbers[k], k == drilled)
+            if label.text != text:
+                label.text = text
         if drilled is None:
             self.ring.visible = False
             return

@@ -59,7 +59,7 @@ def test_the_holes_are_numbered_and_the_drilled_one_is_ringed(designer, ws_clien
     msgs = client.messages()
     labels = {m["name"]: m["props"]["text"] for m in msgs if m["type"] == "LabelMessage"}
     for number in hole_numbers():
-        assert labels[f"/overlays/holes/label_{number}"] == str(number)
+        assert labels[f"/overlays/holes/label_{number}"].split(" ")[0] == str(number)
     # the drilled hole: the nearest to the bit tip, recomputed from Pinocchio's hand placement
     scenario = app.state.scenario
     human = human_of(scenario.worker)
@@ -80,6 +80,7 @@ def test_the_holes_are_numbered_and_the_drilled_one_is_ringed(designer, ws_clien
     for k, number in enumerate(hole_numbers()):
         label = app.scene.overlays.holes.labels[k]
         assert label.visible == (number % 2 == 1 or k == drilled)
+        assert label.text == (f"{number} · drilling" if k == drilled else str(number))
 
 
 def test_a_missed_target_shows_the_line_and_distance_and_a_reached_one_hides_them(
