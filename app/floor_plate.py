@@ -18,6 +18,9 @@ PLATFORM_CENTRE_XY_M = (0.05, -0.1)
 """Where the plate's centre is on the floor, metres (it reaches under the hand target)."""
 PLATFORM_TOP_Z_M = -0.002
 """The plate's top, just below the floor grid, metres."""
+FLOOR_BUILTINS = frozenset({"platform", "foot_markings"})
+"""Built-ins that belong to the floor: what-if sweeps of the work height or distance, which
+move the workstation, leave them where the worker stands."""
 MARK_WIDTH_M = 0.02
 MARK_HEIGHT_M = 0.003
 FOOT_MARK_SIZE_M = (0.27, 0.11)
@@ -69,6 +72,7 @@ def foot_markings_mesh() -> trimesh.Trimesh:
 
 
 __all__ = [
+    "FLOOR_BUILTINS",
     "FOOT_MARK_CENTRES_M",
     "PLATFORM_EXTENTS_M",
     "PLATFORM_TOP_Z_M",

@@ -10,7 +10,7 @@ designer would see after typing that value. The variables:
   foot and head targets stay.
 * ``work_distance_m``: the worker's horizontal distance from the feet midpoint (the midpoint of
   the two sole points of the neutral posture, or of the foot targets) to the work point. The
-  hand targets and the workstation objects move together along the horizontal line from the
+  hand targets and the workstation objects (but the floor's) move together along the horizontal line from the
   feet midpoint through the work point (straight forward, +x, if the work point is right above
   the feet); heights are kept.
 * ``tool_mass_kg``: the held tool's mass (a 0-offset tool is added to the right hand if there is
@@ -50,6 +50,7 @@ from typing import Any, Literal, NamedTuple, get_args
 import numpy as np
 from scipy.special import ndtr
 
+from app.floor_plate import FLOOR_BUILTINS
 from app.scenario.schema import HandLoadSpec, Scenario, TargetSpec, ToolSpec
 from human_model.anthropometry import population_stats
 from human_model.strength import StrengthTables
@@ -355,7 +356,7 @@ def _tool_hand(scenario: Scenario) -> str:
 
 
 def _moved(scenario: Scenario, delta_m: np.ndarray) -> Scenario:
-    """Hand targets and workstation objects translated by ``delta_m``; the stored posture dropped."""
+    """Hand targets and the workstation but its floor moved by ``delta_m``; no stored posture."""
     dx = [float(c) for c in delta_m]
 
     def shift(p: tuple[float, float, float]) -> tuple[float, float, float]:
@@ -368,7 +369,9 @@ def _moved(scenario: Scenario, delta_m: np.ndarray) -> Scenario:
             target.model_copy(update={"position_m": shift(target.position_m)}) if moved else target
         )
     objects = [
-        o.model_copy(update={"position_m": shift(o.position_m)})
+        o
+        if o.builtin in FLOOR_BUILTINS
+        else o.model_copy(update={"position_m": shift(o.position_m)})
         for o in scenario.workstation.objects
     ]
     task = scenario.task.model_copy(update={"targets": targets})

@@ -6,6 +6,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from app.floor_plate import FLOOR_BUILTINS
 from app.pipeline import AssessOptions, assess
 from app.pipeline.sweep import (
     MAX_SWEEP_VALUES,
@@ -129,7 +130,10 @@ def test_work_height_moves_both_hands_and_the_workstation_together(drilling):
     assert new["left_hand"].position_m == pytest.approx((0.30, 0.15, 1.10 + dz))
     assert new["right_foot"].position_m == (0.0, -0.12, 0.0)
     for before, after in zip(two_handed.workstation.objects, moved.workstation.objects):
-        assert np.allclose(np.subtract(after.position_m, before.position_m), (0.0, 0.0, dz))
+        on_floor = before.builtin in FLOOR_BUILTINS  # the platform and its markings stay
+        expected = (0.0, 0.0, 0.0 if on_floor else dz)
+        assert np.allclose(np.subtract(after.position_m, before.position_m), expected)
+    assert any(o.builtin in FLOOR_BUILTINS for o in two_handed.workstation.objects)
 
 
 def test_work_distance_moves_along_the_line_from_the_feet_to_the_work_point(drilling):
@@ -144,7 +148,8 @@ def test_work_distance_moves_along_the_line_from_the_feet_to_the_work_point(dril
     assert np.allclose(u0, u1)
     delta = after - before
     for b, a in zip(drilling.workstation.objects, moved.workstation.objects):
-        assert np.allclose(np.subtract(a.position_m, b.position_m), delta)
+        expected = np.zeros(3) if b.builtin in FLOOR_BUILTINS else delta
+        assert np.allclose(np.subtract(a.position_m, b.position_m), expected)
 
 
 def test_stature_percentile_keeps_the_mass(drilling):
