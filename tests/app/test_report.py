@@ -342,7 +342,9 @@ def test_the_embedded_scene_draws_the_designer_scene_without_gizmos(drilling):
     labels = {
         m["updates"]["text"]
         for m in messages
-        if m["type"] == "SceneNodeUpdateMessage" and "text" in m.get("updates", {})
+        if m["type"] == "SceneNodeUpdateMessage"
+        and "text" in m.get("updates", {})
+        and m["name"].startswith("/labels/")  # the joint labels (not the hole numbers)
     }
     assert labels == {f"{j.joint} {100 * j.relative_load:.0f} %" for j in a.joints}
 

@@ -454,12 +454,15 @@ def test_moving_all_objects_lowers_the_panel_and_its_holes_together(designer, ws
     a.send(_gui(panel.selection, "all objects"))
     _wait_until(lambda: panel.gizmo.visible)
     start = tuple(float(c) for c in panel.gizmo.position)
-    assert start == pytest.approx((2.66, -0.2, 1.25))
+    before = [o.position_m for o in app.state.scenario.workstation.objects]
+    assert start == pytest.approx(tuple(sum(p[i] for p in before) / len(before) for i in range(3)))
     lower = (start[0], start[1], start[2] - 0.15)
     _drag(a, "/placement/gizmo", [start, lower])
+    # the panel and its holes go down together; the floor plate stays on the floor (z >= 0)
     _wait_until(
         lambda: all(
-            o.position_m[2] == pytest.approx(1.10) for o in app.state.scenario.workstation.objects
+            o.position_m[2] == pytest.approx(max(p[2] - 0.15, 0.0))
+            for o, p in zip(app.state.scenario.workstation.objects, before, strict=True)
         )
     )
     app.wait_for_version(app.state.version, TIMEOUT_S)
