@@ -26,7 +26,9 @@ from .reach_view import ReachEnvelopeView
 from .viser_internals import set_node_position
 
 UNREACHED_RGB = (225, 30, 30)
-UNREACHED_LINE_PX = 3.0
+UNREACHED_LINE_PX = 5.0
+TARGET_MARK_RADIUS_M = 0.025
+"""A red ball marks the missed target (the line can run inside the held tool)."""
 
 
 def unreached_m(assessment: Assessment) -> dict[str, float]:
@@ -51,7 +53,7 @@ def distance_text(distance_m: float) -> str:
 
 
 class UnreachedLine:
-    """The line from one effector to its missed target, and the distance label at its middle.
+    """A missed target: a line from the effector to it, a ball on it, the distance left.
 
     Args:
         scene: The viser scene.
@@ -68,12 +70,15 @@ class UnreachedLine:
             thickness_units="screen",
             visible=False,
         )
+        self.mark = scene.add_icosphere(
+            f"{root}/target", radius=TARGET_MARK_RADIUS_M, color=UNREACHED_RGB, visible=False
+        )
         self.label = scene.add_label(
             f"{root}/distance",
             text="",
-            font_screen_scale=0.8,
+            font_screen_scale=1.0,
             depth_test=False,
-            anchor="bottom-center",
+            anchor="center-left",
             visible=False,
         )
 
@@ -81,18 +86,21 @@ class UnreachedLine:
         """Draw the line ``hand -> target`` and its label."""
         self.line.points = np.array([[hand_m, target_m]], dtype=np.float32)
         set_node_position(self.label, 0.5 * (hand_m + target_m))
+        set_node_position(self.mark, target_m)
         text = distance_text(distance_m)
         if self.label.text != text:
             self.label.text = text
         if not self.line.visible:
             self.line.visible = True
             self.label.visible = True
+            self.mark.visible = True
 
     def hide(self) -> None:
         """Hide the line and the label."""
         if self.line.visible:
             self.line.visible = False
             self.label.visible = False
+            self.mark.visible = False
 
 
 class SceneOverlays:

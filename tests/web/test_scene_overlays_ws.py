@@ -96,7 +96,8 @@ def test_a_missed_target_shows_the_line_and_distance_and_a_reached_one_hides_the
     residual = result.assessment.posture.residuals["right_hand"].position_m
     assert residual > 0.3
     line = app.scene.overlays.lines["right_hand"]
-    assert line.line.visible and line.label.visible
+    assert line.line.visible and line.label.visible and line.mark.visible
+    assert np.asarray(line.mark.position) == pytest.approx(FAR_TARGET_M, abs=1e-6)
     expected = f"{residual * 1000:.0f} mm out of reach"
     assert line.label.text == expected
     hand = human_of(app.state.scenario.worker).effector_placement(result.assessment.q, "right_hand")
@@ -122,7 +123,7 @@ def test_a_missed_target_shows_the_line_and_distance_and_a_reached_one_hides_the
     start = client.count()
     _move_target(client, (0.38, -0.2, 1.25))
     _settled(app, (0.38, -0.2, 1.25))
-    assert not line.line.visible and not line.label.visible
+    assert not line.line.visible and not line.label.visible and not line.mark.visible
     hidden = client.wait_for(
         lambda m: m["type"] == "SetSceneNodeVisibilityMessage" and m["name"] == f"{root}/line",
         TIMEOUT_S,
