@@ -83,6 +83,8 @@ class JunctionHolesView:
         self.drilled: int | None = None
         """Index of the hole being drilled (None: none); tests read it."""
         self._pose_key: tuple | None = None
+        self._stale = True
+        """The labels were (re)placed: write their visibility and text again."""
         self._holes_world = np.zeros((0, 3))
         self._normals_world = np.zeros((0, 3))
 
@@ -112,19 +114,14 @@ class JunctionHolesView:
     def show(self, scenario: Scenario, placements: dict[str, pin.SE3]) -> None:
         """Label the holes and ring the one being drilled (hidden without holes or drill)."""
         obj = holes_object(scenario)
-        numbers = hole_numbers()
         if obj is None:
-            self._set_drilled(None, numbers)
-            for label in self.labels:
-                if label.visible:
-                    label.visible = False
-            self._pose_key = None
+            self._hide()
             return
         key = (obj.position_m, obj.orientation_wxyz, obj.scale)
         if key != self._pose_key:
             self._place(obj)
             self._pose_key = key
-            self.drilled = -1  # every label's visibility is written again below
+            self._stale = True
         tool = scenario.task.tool
         drilled = None
         if tool is not None and tool.builtin_mesh == DRILL_BUILTIN and tool.hand in placements:
@@ -132,17 +129,28 @@ class JunctionHolesView:
             drilled = drilled_hole(
                 self._holes_world, drill_tip_world_m(grip.rotation, grip.translation)
             )
-        self._set_drilled(drilled, numbers)
+        if drilled != self.drilled or self._stale:
+            self._set_drilled(drilled)
 
-    def _set_drilled(self, drilled: int | None, numbers: tuple[int, ...]) -> None:
-        if drilled == self.drilled:
-            return
+    def _hide(self) -> None:
+        for label in self.labels:
+            if label.visible:
+                label.visible = False
+        if self.ring.visible:
+            self.ring.visible = False
+        self.drilled = None
+        self._pose_key = None
+
+    def _set_drilled(self, drilled: int | None) -> None:
+        """Write the labels' visibility and text and the ring's pose for ``drilled``."""
         self.drilled = drilled
-        for k, label in enumerate(self.labels):
-            visible = labelled(numbers[k], k == drilled)
+        self._stale = False
+        for k, number in enumerate(hole_numbers()):
+            label = self.labels[k]
+            visible = labelled(number, k == drilled)
             if label.visible != visible:
                 label.visible = visible
-            text = label_text(numbers[k], k == drilled)
+            text = label_text(number, k == drilled)
             if label.text != text:
                 label.text = text
         if drilled is None:

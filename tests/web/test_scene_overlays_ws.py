@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from app.drill_mesh import drill_tip_world_m
-from app.junction_holes import hole_numbers, hole_positions_local
+from app.junction_holes import DRILLED_HOLE_MAX_DISTANCE_M, hole_numbers, hole_positions_local
 from app.web.panels.view_panel import PRESETS, camera_preset
 from app.web.scene import human_of
 from human_model.reach import reach_envelope
@@ -188,3 +188,28 @@ def test_the_reach_envelope_toggle_draws_the_hull_at_the_trunk(designer, ws_clie
     hand = human.effector_placement(q, "right_hand").translation
     local = kin_base.rotation.T @ (hand - kin_base.translation)
     assert env.contains(local[None, :], tolerance_m=0.01)[0]
+
+
+def test_moving_the_drill_to_another_hole_moves_the_ring(designer, ws_clients):
+    server, app = designer
+    client = ws_clients()
+    wait_clients(server, 1)
+    before = app.scene.overlays.holes.drilled
+    # the grip 0.30 m in front of the hole at -8 deg, as the default is for 0 deg
+    a = np.radians(-8.0)
+    hole = np.array([2.66 - 1.98 * np.cos(a), -0.2, 1.25 + 1.98 * np.sin(a)])
+    grip = tuple(float(c) for c in hole - 0.30 * np.array([np.cos(a), 0.0, -np.sin(a)]))
+    _move_target(client, grip)
+    result = _settled(app, grip)
+    human = human_of(app.state.scenario.worker)
+    placement = human.effector_placement(result.assessment.q, "right_hand")
+    tip = drill_tip_world_m(placement.rotation, placement.translation)
+    holes = hole_positions_local() + np.array([2.66, -0.2, 1.25])
+    distances = np.linalg.norm(holes - tip, axis=1)
+    nearest = int(np.argmin(distances))
+    # position-only IK: the forearm (so the bit) is not aimed, but here the tip is at the skin
+    assert distances[nearest] < DRILLED_HOLE_MAX_DISTANCE_M
+    assert app.scene.overlays.holes.drilled == nearest != before
+    labels = app.scene.overlays.holes.labels
+    assert labels[nearest].text.endswith("drilling") and labels[nearest].visible
+    assert labels[before].text == str(hole_numbers()[before])
