@@ -1,6 +1,7 @@
 """The EADS workstation's built-in meshes: hole numbers, the drilled hole, the drill, the platform."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,8 +28,14 @@ from app.junction_holes import (
     hole_positions_local,
     to_world,
 )
+from app.pipeline import AssessOptions, assess
+from app.pipeline.worker_profile import human_for, resolve_worker
+from app.scenario import load_scenario
 from app.workstation import BUILTIN_MESHES, builtin_mesh
+from human_model.model import BASE_NQ
 from human_model.transforms import wxyz_to_rotation
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_holes_are_numbered_one_to_n_from_the_lowest_upward():
@@ -118,3 +125,20 @@ def test_the_platform_stays_under_the_floor_and_the_markings_on_it():
     assert low == pytest.approx(0.0, abs=1e-12)
     for name in ("platform", "foot_markings", "drill"):
         assert isinstance(BUILTIN_MESHES[name](), trimesh.Trimesh)
+
+
+def test_the_hand_frame_holds_a_pistol_grip_in_the_drilling_posture():
+    """The assumption the drill is built on (app/drill_mesh.py): the hand frame is world-aligned
+    in the zero posture (knuckle row along x), and in the default drilling posture its x axis
+    (the grip) is near world up and its -z axis (the bit) near world forward."""
+    scenario = load_scenario(ROOT / "assets" / "scenarios" / "drilling.json").scenario
+    human = human_for(resolve_worker(scenario.worker).anthropometry)
+    zero = human.q_neutral()
+    zero[BASE_NQ:] = 0.0
+    assert np.asarray(human.effector_placement(zero, "right_hand").rotation) == pytest.approx(
+        np.eye(3), abs=1e-9
+    )
+    q = assess(scenario, AssessOptions(population=False)).q
+    r = np.asarray(human.effector_placement(q, "right_hand").rotation)
+    assert math.degrees(math.acos(r[:, 0] @ [0, 0, 1])) < 25
+    assert math.degrees(math.acos(-r[:, 2] @ [1, 0, 0])) < 25
