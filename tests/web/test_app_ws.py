@@ -275,23 +275,24 @@ def test_uploading_a_mesh_adds_an_object_with_a_placement_gizmo(designer, ws_cli
     buf = io.BytesIO()
     trimesh.creation.box(extents=(0.3, 0.3, 0.3)).export(buf, file_type="stl")
     uid = app.study_panel.upload_mesh._impl.uuid
+    n = len(app.state.scenario.workstation.objects)
     for msg in upload_messages(uid, str(uuid.uuid4()), "../../bracket.stl", buf.getvalue()):
         a.send(msg)
-    _wait_until(lambda: len(app.state.scenario.workstation.objects) == 3)
-    obj = app.state.scenario.workstation.objects[2]
+    _wait_until(lambda: len(app.state.scenario.workstation.objects) == n + 1)
+    obj = app.state.scenario.workstation.objects[n]
     assert obj.file == "meshes/bracket.stl"
     assert (app.store.studies_dir / "meshes" / "bracket.stl").is_file()
     panel = app.workstation_panel
     _wait_until(lambda: panel.selection.value == "bracket" and panel.gizmo.visible)
     _drag(a, "/placement/gizmo", [(1.0, 0.5, 0.2), (1.2, 0.5, 99.0)])
-    _wait_until(lambda: app.state.scenario.workstation.objects[2].position_m == (1.2, 0.5, 2.5))
-    # not a mesh: refused with a message, the study keeps its three objects
+    _wait_until(lambda: app.state.scenario.workstation.objects[n].position_m == (1.2, 0.5, 2.5))
+    # not a mesh: refused with a message, the study keeps its objects
     start = a.count()
     for msg in upload_messages(uid, str(uuid.uuid4()), "junk.ply", b"garbage"):
         a.send(msg)
     note = a.wait_for(_note("Mesh not imported"), TIMEOUT_S, start=start)
     assert "Mesh not imported" in note.message["props"]["title"]
-    assert len(app.state.scenario.workstation.objects) == 3
+    assert len(app.state.scenario.workstation.objects) == n + 1
 
 
 def test_clicking_a_segment_selects_its_joint_for_the_plots(designer, ws_clients):
@@ -453,12 +454,15 @@ def test_moving_all_objects_lowers_the_panel_and_its_holes_together(designer, ws
     a.send(_gui(panel.selection, "all objects"))
     _wait_until(lambda: panel.gizmo.visible)
     start = tuple(float(c) for c in panel.gizmo.position)
-    assert start == pytest.approx((2.66, -0.2, 1.25))
+    before = [o.position_m for o in app.state.scenario.workstation.objects]
+    assert start == pytest.approx(tuple(sum(p[i] for p in before) / len(before) for i in range(3)))
     lower = (start[0], start[1], start[2] - 0.15)
     _drag(a, "/placement/gizmo", [start, lower])
+    # the panel and its holes go down together; the floor plate stays on the floor (z >= 0)
     _wait_until(
         lambda: all(
-            o.position_m[2] == pytest.approx(1.10) for o in app.state.scenario.workstation.objects
+            o.position_m[2] == pytest.approx(max(p[2] - 0.15, 0.0))
+            for o, p in zip(app.state.scenario.workstation.objects, before, strict=True)
         )
     )
     app.wait_for_version(app.state.version, TIMEOUT_S)
