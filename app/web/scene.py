@@ -245,6 +245,7 @@ class DesignerScene:
                 set_node_pose(frame, placement.translation, rotation_to_wxyz(placement.rotation))
             for label in self._labels:
                 label.visible = False
+            self.overlays.hide_missed()
             self._motion_grips = {name: kin.frame(name) for name in DRAGGABLE_EFFECTORS}
             if self._tool_frame is not None and self._tool_hand in self._motion_grips:
                 grip = self._motion_grips[self._tool_hand]

@@ -149,5 +149,11 @@ class SceneOverlays:
             self.holes.show(scenario, placements)
             self.reach.show(human, kin)
 
+    def hide_missed(self) -> None:
+        """Hide every missed-target line (a recorded motion poses the body, not the targets)."""
+        with self._lock:
+            for line in self.lines.values():
+                line.hide()
+
 
 __all__ = ["SceneOverlays", "UnreachedLine", "distance_text", "unreached_m"]
