@@ -38,6 +38,7 @@ from .panels.task_panel import TaskPanel
 from .panels.whatif_panel import VARIABLES, WhatIfPanel
 from .panels.worker_panel import WorkerPanel
 from .panels.workstation_panel import WorkstationPanel
+from .render_quality import RenderQualityPanel
 from .scene import GIZMO_SCALE, DesignerScene
 from .security import (
     guard_gui_updates,
@@ -148,6 +149,8 @@ class DesignerApp:
             gizmo.on_update(self.ctx.gizmo_events.wrap(self._gizmo_callback(effector)))
         self.runner = AssessmentRunner(self._on_result)
         self.state.subscribe(self._on_change)
+        self.render_quality = RenderQualityPanel(server)
+        """Each browser's rendering quality (its own ``Rendering`` folder)."""
         server.on_client_connect(self._on_connect)
         self.runner.submit(
             Request(scenario, self.state.version, live=False, strength_tables=strength_tables)
@@ -284,6 +287,7 @@ class DesignerApp:
             "Drag a gizmo to move a hand or foot; every browser shares this study.",
             auto_close_seconds=4.0,
         )
+        self.render_quality.on_connect(client)
 
     def _on_change(self, change: Change) -> None:
         if not change.live:  # mid-drag poses are not saved; the drag's end is

@@ -2,7 +2,8 @@
 
 viser 1.1.1 has no public hook for what the designer must do to be safe on a shared screen:
 run each browser's callbacks in the order it sent them, drop GUI updates it cannot cast, refuse oversized uploads before they are buffered, close a
-websocket from another site's page, remove the share tunnel, and name a GUI input by its id;
+websocket from another site's page, remove the share tunnel, name a GUI input by its id, and
+run a script in one browser's page (its rendering quality, :mod:`app.web.render_quality`);
 and its public pose setters cost ~100 us a write, which a drag pays some 60 times per update
 (:func:`set_node_pose` sends the same messages for a third of that). Every such access is a small typed function here; the rest of ``app`` calls these and never
 a private viser name (``tests/test_architecture_and_docs.py`` scans for it).
@@ -72,6 +73,16 @@ SetPositionMessage = _message_class("SetPositionMessage")
 """Server -> client: a scene node's position (``name``, ``position``)."""
 SetOrientationMessage = _message_class("SetOrientationMessage")
 """Server -> client: a scene node's orientation (``name``, ``wxyz``)."""
+RunJavascriptMessage = _message_class("RunJavascriptMessage")
+"""Server -> client: JavaScript the page runs (``source``); viser sends plotly.js with it."""
+
+PAGE_STORAGE_PREFIX = "viser-user:"
+"""The prefix viser's page puts before every ``client.local_storage`` key (page side, checked
+by ``tests/e2e/test_render_quality_browser.py``): script sent with :func:`run_javascript`
+writes ``PAGE_STORAGE_PREFIX + key`` for the server to read with ``local_storage.get_item(key)``."""
+PAGE_DEV_SETTINGS = "window.__viserTestpoints?.devSettings"
+"""The page's store of viser's developer settings (``fixedDpr``: the canvas pixel ratio, null
+for viser's adaptive one), page side, checked by the same browser test."""
 
 
 class GuiUpdate(Protocol):
@@ -171,6 +182,17 @@ def _floats(values: npt.ArrayLike, length: int, what: str) -> Any:
     if len(out) != length:
         raise ValueError(f"{what} must be {length} numbers, got {values!r}")
     return out
+
+
+# ------------------------------------------------------------------ page script
+def run_javascript(client: viser.ClientHandle, source: str) -> None:
+    """Run ``source`` in one browser's page (in order with that client's other messages).
+
+    viser 1.1.1 has the message (it sends plotly.js with it) but no public call; the
+    client-scoped scene API holds that browser's connection. The message is not kept for
+    browsers that connect later.
+    """
+    client.scene._websock_interface.queue_message(RunJavascriptMessage(source=source))
 
 
 # ---------------------------------------------------------- incoming messages
@@ -322,7 +344,16 @@ REQUIREMENTS: tuple[Requirement, ...] = (
             "ShareUrlDisconnect",
             "SetPositionMessage",
             "SetOrientationMessage",
+            "RunJavascriptMessage",
         )
+    ),
+    *_fields("RunJavascriptMessage", lambda _s: RunJavascriptMessage, "source"),
+    Requirement("SceneApi._websock_interface", "instance", lambda s: s.scene, "_websock_interface"),
+    Requirement(
+        "SceneApi._websock_interface.queue_message",
+        "attribute",
+        lambda s: s.scene._websock_interface,
+        "queue_message",
     ),
     *_fields("SetPositionMessage", lambda _s: SetPositionMessage, "name", "position"),
     *_fields("SetOrientationMessage", lambda _s: SetOrientationMessage, "name", "wxyz"),
@@ -439,6 +470,9 @@ def _first_input_present(server: viser.ViserServer) -> bool:
 __all__ = [
     "SUPPORTED_VISER",
     "REQUIREMENTS",
+    "PAGE_DEV_SETTINGS",
+    "PAGE_STORAGE_PREFIX",
+    "RunJavascriptMessage",
     "ConnectCallback",
     "FileTransferPart",
     "FileTransferStartUpload",
@@ -460,6 +494,7 @@ __all__ = [
     "live_connection",
     "on_websocket_connect_first",
     "route_callbacks",
+    "run_javascript",
     "set_node_pose",
     "set_node_position",
     "stored_value",
