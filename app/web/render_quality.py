@@ -167,7 +167,11 @@ def pixel_ratio_script(pixel_ratio: float | None) -> str:
 
 def apply_quality(client: viser.ClientHandle, quality: Quality) -> None:
     """Set ``quality``'s levers in one browser (nothing in the shared scene changes)."""
-    settings = SETTINGS[quality]
+    apply_settings(client, SETTINGS[quality])
+
+
+def apply_settings(client: viser.ClientHandle, settings: QualitySettings) -> None:
+    """Set each lever of ``settings`` in one browser (the benchmark mixes them)."""
     with client.atomic():
         client.scene.configure_default_lights(enabled=True, cast_shadow=settings.shadows)
         if settings.environment_map:
@@ -321,6 +325,7 @@ __all__ = [
     "QualitySettings",
     "RenderQualityPanel",
     "apply_quality",
+    "apply_settings",
     "choose_quality",
     "is_software_renderer",
     "parse_probe",
