@@ -237,9 +237,11 @@ def main() -> None:
                 "() => (window.__viserTestpoints?.rendererInfo?.render?.triangles ?? 0) > 1000",
                 timeout=60_000,
             )
+            deadline = time.monotonic() + 30
+            while not server.get_clients() and time.monotonic() < deadline:
+                time.sleep(0.1)
             (client_id,) = server.get_clients()
             client = server.get_clients()[client_id]
-            deadline = time.monotonic() + 30
             while app.render_quality.state(client_id) is None and time.monotonic() < deadline:
                 time.sleep(0.1)  # the page's own probe has set its automatic quality
             renderer = app.render_quality.state(client_id)
