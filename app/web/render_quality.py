@@ -43,6 +43,8 @@ QUALITIES: tuple[Quality, ...] = ("full", "fast")
 
 PROBE_KEY = "wd-webgl-probe"
 """The local storage key (without viser's prefix) the page's probe answers in."""
+CHOICE_KEY = "wd-render-quality"
+"""The local storage key holding the quality chosen in that browser (kept across reloads)."""
 PROBE_TIMEOUT_S = 15.0
 """How long a browser gets to answer the probe (a raw websocket client never does)."""
 SOFTWARE_RENDERERS = re.compile(
@@ -87,10 +89,12 @@ class Probe:
         renderer: The WebGL renderer string (unmasked when the browser allows), e.g.
             ``ANGLE (Google, Vulkan 1.3.0 (SwiftShader Device (Subzero)), SwiftShader driver)``.
         pixel_ratio_settable: viser's page has its developer settings (the pixel ratio lever).
+        chosen: The quality last chosen in this browser (its local storage), if any.
     """
 
     renderer: str
     pixel_ratio_settable: bool
+    chosen: str | None = None
 
 
 def is_software_renderer(renderer: str) -> bool:
@@ -105,10 +109,15 @@ def choose_quality(probe: Probe | None) -> tuple[Quality, str]:
         probe: The page's report, or None when it did not answer (not a browser, or too slow).
 
     Returns:
-        ``("fast", reason)`` for software WebGL, else ``("full", reason)``.
+        The quality chosen earlier in that browser, else ``("fast", reason)`` for software
+        WebGL, else ``("full", reason)``.
     """
     if probe is None:
         return "full", "renderer unknown"
+    if probe.chosen == "full":
+        return "full", "chosen in this browser"
+    if probe.chosen == "fast":
+        return "fast", "chosen in this browser"
     if is_software_renderer(probe.renderer):
         return "fast", "software WebGL detected"
     return "full", "hardware WebGL"
@@ -120,7 +129,14 @@ def parse_probe(text: str | None) -> Probe | None:
         return None
     try:
         data = json.loads(text)
-        return Probe(str(data["renderer"]), bool(data["devSettings"]))
+        if not isinstance(data, dict):
+            return None
+        chosen = data.get("chosen")
+        return Probe(
+            str(data["renderer"]),
+            bool(data["devSettings"]),
+            chosen if isinstance(chosen, str) else None,
+        )
     except (ValueError, KeyError, TypeError):
         return None
 
@@ -142,10 +158,12 @@ PROBE_SCRIPT = f"""(() => {{
     renderer = "WebGL error: " + e;
   }}
   const devSettings = !!({PAGE_DEV_SETTINGS});
+  const chosen = localStorage.getItem({json.dumps(PAGE_STORAGE_PREFIX + CHOICE_KEY)});
   localStorage.setItem({json.dumps(PAGE_STORAGE_PREFIX + PROBE_KEY)},
-                       JSON.stringify({{renderer, devSettings}}));
+                       JSON.stringify({{renderer, devSettings, chosen}}));
 }})();"""
-"""Page script: the WebGL renderer string and whether the pixel ratio lever exists."""
+"""Page script: the WebGL renderer string, whether the pixel ratio lever exists, and the
+quality chosen earlier in that browser."""
 
 
 def pixel_ratio_script(pixel_ratio: float | None) -> str:
@@ -216,7 +234,8 @@ class RenderQualityPanel:
 
     On connect the page is probed (:data:`PROBE_SCRIPT`) on a thread of its own, ``fast``
     is applied for software WebGL, and the folder shows the choice and a control to switch.
-    A reconnect is a new client: it is probed and set anew.
+    A reconnect is a new client: it is probed and set anew (a quality chosen in the folder
+    is kept in that browser's local storage, and the probe brings it back).
 
     Args:
         server: The viser server (only its per-client APIs are used).
@@ -228,6 +247,7 @@ class RenderQualityPanel:
         self.probe_timeout_s = probe_timeout_s
         self._lock = threading.Lock()
         self._states: dict[int, ClientQuality] = {}
+        self._probes: dict[int, Probe | None] = {}
         self._status: dict[int, viser.GuiMarkdownHandle] = {}
         self._selectors: dict[int, viser.GuiDropdownHandle[Quality]] = {}
         self.probed = threading.Condition(self._lock)
@@ -258,8 +278,7 @@ class RenderQualityPanel:
             raise ValueError(f"unknown rendering quality {quality!r}; expected one of {QUALITIES}")
         apply_quality(client, quality)
         with self._lock:
-            old = self._states.get(client.client_id)
-            state = ClientQuality(quality, reason, None if old is None else old.probe)
+            state = ClientQuality(quality, reason, self._probes.get(client.client_id))
             self._states[client.client_id] = state
             status = self._status.get(client.client_id)
             selector = self._selectors.get(client.client_id)
@@ -281,21 +300,14 @@ class RenderQualityPanel:
             log.debug("render quality probe of client %s: %s", client.client_id, exc)
         quality, reason = choose_quality(probe)
         with self._lock:
-            if client.client_id not in self._status:  # disconnected meanwhile
-                self.probed.notify_all()
-                return
+            known = client.client_id in self._status  # not disconnected meanwhile
+            if known:
+                self._probes[client.client_id] = probe
             chosen = self._states.get(client.client_id)
-            self._states[client.client_id] = ClientQuality(
-                chosen.quality if chosen is not None else quality,
-                chosen.reason if chosen is not None else reason,
-                probe,
-            )
-        if chosen is None:  # the user did not switch before the answer came
+        if known and chosen is None:  # the user did not switch before the answer came
             self.set_quality(client, quality, reason)
-        else:
-            status = self._status.get(client.client_id)
-            if status is not None:
-                status.content = status_markdown(self.state(client.client_id))
+        elif known and chosen is not None:  # keep the user's choice, show the renderer
+            self.set_quality(client, chosen.quality, chosen.reason)
         with self._lock:
             self.probed.notify_all()
 
@@ -307,10 +319,12 @@ class RenderQualityPanel:
         if value not in SETTINGS:  # a crafted update: viser does not check dropdown options
             return
         self.set_quality(client, value, "chosen")  # type: ignore[arg-type]
+        client.local_storage.set_item(CHOICE_KEY, value)  # the next page load keeps it
 
     def _forget(self, client: viser.ClientHandle) -> None:
         with self._lock:
             self._states.pop(client.client_id, None)
+            self._probes.pop(client.client_id, None)
             self._status.pop(client.client_id, None)
             self._selectors.pop(client.client_id, None)
 

@@ -8,6 +8,7 @@ import pytest
 import viser
 
 from app.web.render_quality import (
+    CHOICE_KEY,
     PROBE_KEY,
     SETTINGS,
     ClientQuality,
@@ -60,6 +61,16 @@ def test_no_answer_keeps_full_and_garbled_answers_are_no_answer():
     assert parse_probe('{"renderer": "x"}') is None
     assert parse_probe('["renderer"]') is None
     assert parse_probe('{"renderer": "x", "devSettings": false}') == Probe("x", False)
+    assert parse_probe('{"renderer": "x", "devSettings": true, "chosen": "full"}') == Probe(
+        "x", True, "full"
+    )
+    assert parse_probe('{"renderer": "x", "devSettings": true, "chosen": 3}') == Probe("x", True)
+
+
+def test_a_quality_chosen_in_the_browser_wins_and_a_strange_one_is_ignored():
+    assert choose_quality(Probe(SWIFTSHADER, True, "full")) == ("full", "chosen in this browser")
+    assert choose_quality(Probe(NVIDIA, True, "fast")) == ("fast", "chosen in this browser")
+    assert choose_quality(Probe(SWIFTSHADER, True, "ultra"))[0] == "fast"
 
 
 def test_fast_sets_every_lever_down_and_full_restores_viser_defaults():
@@ -101,7 +112,7 @@ def panel_server():
 class FakeBrowser:
     """A raw websocket that answers the page probe with ``renderer`` (None: never answers)."""
 
-    def __init__(self, server, made, renderer: str | None) -> None:
+    def __init__(self, server, made, renderer: str | None, chosen: str | None = None) -> None:
         known = set(server.get_clients())
         self.ws = WsClient(server.get_port())
         made.append(self.ws)
@@ -116,7 +127,7 @@ class FakeBrowser:
         self.ws.send(
             {
                 "type": "LocalStorageGetItemResponseMessage",
-                "value": json.dumps({"renderer": renderer, "devSettings": True}),
+                "value": json.dumps({"renderer": renderer, "devSettings": True, "chosen": chosen}),
                 "error": None,
                 "request_uuid": request["request_uuid"],
             }
@@ -177,8 +188,9 @@ def test_switching_one_browser_leaves_the_other_and_a_reconnect_is_probed_anew(p
     server, panel, made = panel_server
     first = FakeBrowser(server, made, SWIFTSHADER)
     second = FakeBrowser(server, made, SWIFTSHADER)
-    _wait_state(panel, first.client_id, "fast")
-    _wait_state(panel, second.client_id, "fast")
+    for browser in (first, second):
+        _wait_state(panel, browser.client_id, "fast")
+        browser.ws.wait_for(lambda m: m["type"] == "EnableLightsMessage", TIMEOUT_S)
     mark = second.ws.count()
     first_mark = first.ws.count()
     first.ws.send(
@@ -189,7 +201,16 @@ def test_switching_one_browser_leaves_the_other_and_a_reconnect_is_probed_anew(p
     first.ws.wait_for(lambda m: m["type"] == "EnableLightsMessage", TIMEOUT_S, first_mark)
     assert [m["cast_shadow"] for m in _lights(first.ws, first_mark)] == [True]
     assert "fixedDpr: null" in _scripts(first.ws, first_mark)[-1]
+    first.ws.wait_for(
+        lambda m: (
+            m["type"] == "LocalStorageSetItemMessage"
+            and (m["key"], m["value"]) == (CHOICE_KEY, "full")
+        ),
+        TIMEOUT_S,
+        first_mark,
+    )
     time.sleep(0.3)
+    assert not any(m["type"] == "LocalStorageSetItemMessage" for m in second.ws.messages())
     assert panel.state(second.client_id).quality == "fast"
     assert _lights(second.ws, mark) == [] and _scripts(second.ws, mark) == []
 
@@ -200,16 +221,20 @@ def test_switching_one_browser_leaves_the_other_and_a_reconnect_is_probed_anew(p
     time.sleep(0.3)
     assert panel.state(first.client_id).quality == "full"
 
-    # the same browser reconnecting is a new client: probed and set again, the old one forgotten
+    # the same browser reconnecting is a new client: probed and set again (its stored choice
+    # comes back with the probe), the old one forgotten
     old_id = first.client_id
     first.ws.close()
     deadline = time.monotonic() + TIMEOUT_S
     while panel.state(old_id) is not None and time.monotonic() < deadline:
         time.sleep(0.02)
     assert panel.state(old_id) is None
-    again = FakeBrowser(server, made, SWIFTSHADER)
+    again = FakeBrowser(server, made, SWIFTSHADER, chosen="full")
     assert again.client_id != old_id
-    assert _wait_state(panel, again.client_id).quality == "fast"
+    state = _wait_state(panel, again.client_id)
+    assert (state.quality, state.reason) == ("full", "chosen in this browser")
+    fresh = FakeBrowser(server, made, SWIFTSHADER)  # another browser: nothing stored
+    assert _wait_state(panel, fresh.client_id).quality == "fast"
 
 
 def test_the_designer_sets_each_browser_s_quality(designer):
