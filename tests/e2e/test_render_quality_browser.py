@@ -1,5 +1,6 @@
 """Rendering quality in headless Chromium (software WebGL: SwiftShader): the page gets
-``fast`` by itself and shows it, and switching one browser to ``full`` leaves the other's."""
+``fast`` by itself and shows it, switching one browser to ``full`` leaves the other's, and a
+reload brings the choice back."""
 
 import pytest
 
@@ -84,6 +85,14 @@ def test_software_webgl_gets_fast_and_switching_one_browser_leaves_the_other(
         second_state = app.render_quality.state(second_id)
         assert second_state is not None and second_state.quality == "fast"
         assert second.get_by_text("Rendering: fast (software WebGL detected)").is_visible()
+
+        # a reload is a new client, probed anew: the choice kept in this browser comes back
+        known = set(server.get_clients())
+        first.reload()
+        first.get_by_text("Rendering: full (chosen in this browser)").wait_for(timeout=TIMEOUT_MS)
+        _wait_state(first, "s.fixedDpr === null && s.shadowLights > 0 && s.environment")
+        reloaded = set(server.get_clients()) - known
+        assert reloaded and first_id not in server.get_clients()
     finally:
         first.close()
         if second is not None:
