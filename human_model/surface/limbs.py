@@ -54,7 +54,7 @@ def thigh_mesh(shape: BodyShape, lengths_m: Mapping[str, float], r: LimbRadii) -
         _round(0.85 * length, r.lower_thigh_m),
         _round(length, r.knee_m),
     ]
-    return _tube(stations, length, 0.8 * top[0], r.knee_m)
+    return _tube(stations, length, max(top), r.knee_m)
 
 
 def shank_mesh(lengths_m: Mapping[str, float], r: LimbRadii) -> trimesh.Trimesh:

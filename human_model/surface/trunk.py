@@ -7,7 +7,8 @@ heights minus the model's hip height, ordered and kept inside the trunk):
 - hip joints (``h = 0``): at least the hip joint centre plus 0.6 of the upper thigh half-width;
 - waist (omphalion): waist breadth, depth and girth; chest (nipples): chest breadth, depth, girth;
 - shoulder joints: at least half the biacromial breadth (0.97) and the joint plus 0.35 deltoid;
-- top (suprasternale): the neck base, 1.8 x 1.3 neck radii.
+- top (suprasternale, or 4.5 cm above the shoulder joints if that is higher): the neck base,
+  1.8 x 1.3 neck radii.
 
 Each segment covers its own span plus an overlap past each spinal joint of 0.6 of the local
 half-depth (at least 3 cm), drawn at 0.97 of the profile so it hides inside the neighbour when
@@ -40,7 +41,8 @@ def torso_stations(
     hip_h = lengths_m["hip_height"]
     lt, mt = lengths_m["lower_trunk"], lengths_m["mid_trunk"]
     top = lengths_m["thorax_top_above_hip"]
-    h_sh = min(lengths_m["shoulder_above_hip"], top - 0.03)
+    h_sh = lengths_m["shoulder_above_hip"]
+    h_top = max(top, h_sh + 0.045)  # the shoulders slope up to the neck base
     h_bu = min(max(shape.buttock_height_m - hip_h, -0.12 * lt - 0.05), -0.02)
     h_w = min(max(shape.waist_height_m - hip_h, 0.3 * lt), lt + 0.6 * mt)
     h_ch = min(max(shape.chest_height_m - hip_h, h_w + 0.06), h_sh - 0.05)
@@ -71,7 +73,7 @@ def torso_stations(
         lengths_m["shoulder_half_width"] + 0.35 * radii.deltoid_m,
     )
     shoulders = Section(h_sh, sh_a, 0.85 * chest.half_depth_m, 2.6, -0.05 * chest.half_depth_m)
-    neck_base = Section(top, 1.8 * radii.neck_m, 1.3 * radii.neck_m, 2.3, -0.15 * radii.neck_m)
+    neck_base = Section(h_top, 1.8 * radii.neck_m, 1.3 * radii.neck_m, 2.3, -0.15 * radii.neck_m)
     return [buttock, hips, waist, chest, shoulders, neck_base]
 
 
@@ -118,6 +120,6 @@ def trunk_meshes(
         "lower_trunk": _segment(st, lt, (h_bu, lt), (h_bu, lt + e1), crotch_cap, None),
         "mid_trunk": _segment(st, lt + mt, (lt, lt + mt), (lt - e1, lt + mt + e2), None, None),
         "upper_trunk": _segment(
-            st, top, (lt + mt, top), (lt + mt - e2, top), None, 0.7 * radii.neck_m
+            st, top, (lt + mt, st[-1].s_m), (lt + mt - e2, st[-1].s_m), None, 0.7 * radii.neck_m
         ),
     }
