@@ -4,6 +4,9 @@ This package knows bodies. It never imports viser or :mod:`app`.
 """
 
 from .anthropometry import Anthropometry as Anthropometry
+from .body_dimension_table import BodyDimensionTableError as BodyDimensionTableError
+from .body_dimension_table import DimensionRegression as DimensionRegression
+from .body_shape import BodyShape as BodyShape
 from .errors import DataTableError as DataTableError
 from .errors import FrameNotFoundError as FrameNotFoundError
 from .errors import HumanModelError as HumanModelError
@@ -11,6 +14,10 @@ from .errors import InvalidAnthropometryError as InvalidAnthropometryError
 from .errors import InvalidLoadError as InvalidLoadError
 from .errors import InvalidPostureError as InvalidPostureError
 from .errors import InvalidTargetError as InvalidTargetError
+from .grip import GRIP_DIAMETER_M as GRIP_DIAMETER_M
+from .grip import GripCylinder as GripCylinder
+from .grip import grip_axis_local as grip_axis_local
+from .grip import grip_cylinder as grip_cylinder
 from .kinematics import KinematicBatch as KinematicBatch
 from .kinematics import KinematicSnapshot as KinematicSnapshot
 from .kinematics import KinematicState as KinematicState
@@ -25,10 +32,15 @@ from .strength import StrengthTables as StrengthTables
 from .strength import load_strength_tables as load_strength_tables
 
 __all__ = [
+    "GRIP_DIAMETER_M",
     "Anthropometry",
+    "BodyDimensionTableError",
     "BodyDimensions",
+    "BodyShape",
+    "DimensionRegression",
     "DataTableError",
     "FrameNotFoundError",
+    "GripCylinder",
     "HumanModel",
     "HumanModelError",
     "InvalidAnthropometryError",
@@ -44,5 +56,7 @@ __all__ = [
     "SegmentBody",
     "StrengthEstimate",
     "StrengthTables",
+    "grip_axis_local",
+    "grip_cylinder",
     "load_strength_tables",
 ]

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from .sections import Section, superellipse_ring
+from .sections import Section
 
 N_CAP_RINGS = 4
 """Rings per rounded cap (the pole excluded)."""
@@ -78,17 +78,22 @@ def loft(
         + list(rings)
         + _cap(last, d_end, cap_end_m)
     )
-    pts = []
-    for sec in all_rings:
-        uv = superellipse_ring(sec.half_width_m, sec.half_depth_m, sec.exponent, n_around)
-        pts.append(
-            np.column_stack(
-                [uv[:, 0] + sec.centre_u_m, uv[:, 1] + sec.centre_v_m, np.full(n_around, sec.s_m)]
-            )
-        )
+    params = np.array(
+        [
+            [r.half_width_m, r.half_depth_m, r.exponent, r.centre_u_m, r.centre_v_m, r.s_m]
+            for r in all_rings
+        ]
+    )
+    a, b, n, cu, cv, sv = (params[:, k : k + 1] for k in range(6))
+    t = np.linspace(0.0, 2.0 * math.pi, n_around, endpoint=False)[None, :]
+    c, s = np.cos(t), np.sin(t)
+    e = 2.0 / n  # the superellipse_ring formula, every ring at once
+    u = cu + b * np.sign(c) * np.abs(c) ** e
+    v = cv + a * np.sign(s) * np.abs(s) ** e
+    ring_pts = np.stack([u, v, np.broadcast_to(sv, u.shape)], axis=2).reshape(-1, 3)
     pole_start = [first.centre_u_m, first.centre_v_m, first.s_m + d_start * cap_start_m]
     pole_end = [last.centre_u_m, last.centre_v_m, last.s_m + d_end * cap_end_m]
-    vertices = np.vstack([*pts, [pole_start, pole_end]])
+    vertices = np.vstack([ring_pts, [pole_start, pole_end]])
     n_rings = len(all_rings)
     j = np.arange(n_around)
     jn = (j + 1) % n_around

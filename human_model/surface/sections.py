@@ -94,8 +94,8 @@ def ellipse_for_girth(girth_m: float, aspect: float = 1.0) -> tuple[float, float
 
 
 def _solve_depth(a_m: float, girth_m: float, exponent: float) -> float:
-    lo, hi = 1e-4, 4.0 * girth_m
-    for _ in range(50):
+    lo, hi = 1e-4, girth_m
+    for _ in range(36):
         mid = 0.5 * (lo + hi)
         if superellipse_perimeter_m(a_m, mid, exponent) < girth_m:
             lo = mid
