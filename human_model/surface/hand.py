@@ -5,11 +5,13 @@ axis runs along ``x`` through ``(0, 0, -L)``, ``L`` the de Leva wrist-to-3rd-met
 (the hand effector's grip centre). Three closed parts:
 
 - fingers: a band around the handle, ``hand_breadth`` long along ``x``, with the handle radius
-  plus a finger thickness of 0.2 ``hand_breadth`` on every side (superellipse, ``n = 2.4``);
+  plus a finger thickness of 0.2 ``hand_breadth`` on every side (superellipse, ``n = 2.6``,
+  0.1 finger thickness toward the back of the hand), tapering to 0.85 at the little finger,
+  with rounded ends half a finger thick;
 - palm: from the wrist section to ``0.47 hand_breadth`` by the handle radius plus 0.6 finger
   thickness at ``0.55 L``, ending inside the finger band;
-- thumb: a tube from the palm's index side over the fingers on the palm side, radius 0.13
-  ``hand_breadth`` tapering to 0.1.
+- thumb: a tube from the palm's index side across the palm side of the index and middle
+  fingers, radius 0.12 ``hand_breadth`` tapering to 0.09.
 
 The palm faces the body's midline in the zero posture: ``+y`` for the right hand, ``-y`` for
 the left.
@@ -39,10 +41,12 @@ def fist_mesh(
     finger = 0.2 * hb
     z_c = -hand_length_m
     band = [
-        Section(s, r_h + finger, r_h + finger, 2.4, z_c)
-        for s in stations_between(-0.5 * hb, 0.5 * hb, 0.015)
+        Section(x, r_h + finger, r_h + finger, 2.6, z_c, -palm_sign * 0.1 * finger).scaled(
+            0.85 + 0.15 * (x / hb + 0.5)  # the little finger's end is smaller
+        )
+        for x in stations_between(-0.5 * hb, 0.5 * hb, 0.012)
     ]
-    fingers = forward_part(band, N_AROUND, 0.25 * finger, 0.25 * finger)
+    fingers = forward_part(band, N_AROUND, 0.5 * finger, 0.5 * finger)
     across, through = radii.wrist_m
     palm_stations = [
         Section(0.0, through, across),
@@ -52,10 +56,10 @@ def fist_mesh(
     rings = sample_sections(palm_stations, stations_between(0.0, hand_length_m, 0.015))
     palm = vertical_part(rings, N_AROUND, 0.3 * through, 0.3 * hand_length_m)
     thumb = tube_between(
-        np.array([0.4 * hb, palm_sign * 0.3 * r_h, -0.35 * hand_length_m]),
-        np.array([0.5 * hb, palm_sign * (r_h + 0.5 * finger), z_c + 0.2 * r_h]),
-        0.13 * hb,
-        0.1 * hb,
+        np.array([0.45 * hb, palm_sign * 0.3 * r_h, -0.45 * hand_length_m]),
+        np.array([0.2 * hb, palm_sign * (r_h + 0.9 * finger), z_c - 0.2 * r_h]),
+        0.12 * hb,
+        0.09 * hb,
         16,
     )
     return joined([fingers, palm, thumb])

@@ -10,7 +10,8 @@ Stations as fractions of the segment length ``L`` below its proximal joint (zero
   ``0.55 L``, the elbow at ``L``; forearm: the elbow, its greatest girth at ``0.28 L``, the wrist.
 
 Every end at a joint is closed by a cap as deep as the section is wide: a ball centred on the
-joint centre, so the two neighbours overlap in every joint angle (the sections are round there).
+joint centre, so the two neighbours overlap in every joint angle (the sections are round there);
+the lower segment's ball is 0.95 of the upper one's, inside it.
 """
 
 from __future__ import annotations
@@ -27,6 +28,9 @@ from .sections import Section
 
 N_AROUND = 28
 SPACING_M = 0.02
+CHILD_INSET = 0.95
+"""The shank's ball at the knee and the forearm's at the elbow, as a fraction of the upper
+segment's ball there: two equal balls on one centre would flicker (z-fighting)."""
 
 
 def _tube(stations: list[Section], length_m: float, cap_top_m: float, cap_bottom_m: float):
@@ -61,12 +65,12 @@ def shank_mesh(lengths_m: Mapping[str, float], r: LimbRadii) -> trimesh.Trimesh:
     """The shank, knee joint centre (frame origin) to the ankle at ``z = -shank``."""
     length = lengths_m["shank"]
     stations = [
-        _round(0.0, r.knee_m),
+        _round(0.0, CHILD_INSET * r.knee_m),
         _oval(0.3 * length, r.calf_m, -0.15 * r.calf_m[1]),
         _round(0.85 * length, r.ankle_m),
         _round(length, r.ankle_m),
     ]
-    return _tube(stations, length, r.knee_m, r.ankle_m)
+    return _tube(stations, length, CHILD_INSET * r.knee_m, r.ankle_m)
 
 
 def upper_arm_mesh(lengths_m: Mapping[str, float], r: LimbRadii) -> trimesh.Trimesh:
@@ -90,8 +94,8 @@ def forearm_mesh(lengths_m: Mapping[str, float], r: LimbRadii) -> trimesh.Trimes
     length = lengths_m["forearm"]
     across, through = r.wrist_m
     stations = [
-        _round(0.0, r.elbow_m),
+        _round(0.0, CHILD_INSET * r.elbow_m),
         _round(0.28 * length, r.forearm_m),
         Section(length, through, across),
     ]
-    return _tube(stations, length, r.elbow_m, 0.6 * through)
+    return _tube(stations, length, CHILD_INSET * r.elbow_m, 0.6 * through)

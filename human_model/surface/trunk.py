@@ -4,7 +4,8 @@ Stations, as heights ``h`` above the hip joint centres in the zero posture (from
 heights minus the model's hip height, ordered and kept inside the trunk):
 
 - buttocks (``buttock_height``): hip breadth, buttock depth, hip girth (:func:`fit_section`);
-- hip joints (``h = 0``): at least the hip joint centre plus 0.6 of the upper thigh half-width;
+- hip joints (``h = 0``): at least the hip joint centre plus the upper thigh half-width (the
+  thigh's ball at the hip stays inside the pelvis);
 - waist (omphalion): waist breadth, depth and girth; chest (nipples): chest breadth, depth, girth;
 - shoulder joints: at least half the biacromial breadth (0.97) and the joint plus 0.35 deltoid;
 - top (suprasternale, or 4.5 cm above the shoulder joints if that is higher): the neck base,
@@ -56,9 +57,7 @@ def torso_stations(
         buttock.exponent,
         -0.12 * buttock.half_depth_m,
     )
-    hip_a = max(
-        0.98 * buttock.half_width_m, lengths_m["hip_half_width"] + 0.6 * radii.thigh_top_m[0]
-    )
+    hip_a = max(0.98 * buttock.half_width_m, lengths_m["hip_half_width"] + radii.thigh_top_m[0])
     hips = Section(
         0.0, hip_a, 0.95 * buttock.half_depth_m, buttock.exponent, -0.08 * buttock.half_depth_m
     )
