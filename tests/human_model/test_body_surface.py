@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from human_model import Anthropometry, HumanModel
@@ -285,3 +287,27 @@ def test_the_shoes_stand_on_the_floor_and_the_nose_points_along_the_gaze():
         horizontal = (tip - head.translation)[:2]
         heading = math.atan2(horizontal[1], horizontal[0])
         assert heading == pytest.approx(angle, abs=math.radians(3))
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    sex=st.sampled_from(["male", "female"]),
+    stature_m=st.floats(*STATURE_RANGE_M),
+    mass_kg=st.floats(*MASS_RANGE_KG),
+)
+def test_any_allowed_worker_gets_a_closed_body_within_budget(sex, stature_m, mass_kg):
+    human = HumanModel.from_anthropometry(
+        Anthropometry(sex=sex, stature_m=stature_m, mass_kg=mass_kg)
+    )
+    meshes = segment_meshes(human)
+    assert sum(len(m.faces) for m in meshes.values()) <= BODY_TRIANGLE_BUDGET
+    for name, mesh in meshes.items():
+        assert mesh.is_watertight and mesh.is_winding_consistent, name
+        assert signed_volume(np.asarray(mesh.vertices), np.asarray(mesh.faces)) > 0.0, name
+    kin = KinematicSnapshot.from_q(human, human.q_neutral())
+    for dof, parent, child in JOINTS:  # every joint centre inside both neighbours
+        centre = kin.joint(dof).translation
+        for seg in (parent, child):
+            pl = kin.frame(seg)
+            v, f = np.asarray(meshes[seg].vertices), np.asarray(meshes[seg].faces)
+            assert winding_numbers(v, f, (pl.rotation.T @ (centre - pl.translation))[None])[0] > 0.5
