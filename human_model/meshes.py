@@ -25,8 +25,10 @@ def segment_meshes(human: HumanModel) -> dict[str, trimesh.Trimesh]:
 
 
 def segment_mesh(human: HumanModel, segment: SegmentBody) -> trimesh.Trimesh:
-    """The display mesh of one segment, in its body frame, metres (builds the whole body:
-    call :func:`segment_meshes` once for several segments)."""
+    """The display mesh of one segment, in its body frame, metres.
+
+    It builds the whole body: call :func:`segment_meshes` once for several segments.
+    """
     return body_surface(human)[segment.name]
 
 
