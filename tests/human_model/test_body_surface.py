@@ -22,6 +22,10 @@ from human_model.meshes import BODY_TRIANGLE_BUDGET, segment_meshes
 from tests.human_model.surface_checks import distance_to_segment, signed_volume, winding_numbers
 
 N_POSTURES = 200
+RING_FRACTION = 0.85
+"""Ring points at this fraction of the segment's extent around the joint (near its skin). At 0.85
+the test catches spinal cuts without their overlap; at 0.9 the oval ball of the thigh at the hip
+leaves a spot uncovered at 47 degrees of hip flexion (known, a millimetre-scale notch)."""
 WORKERS = [
     Anthropometry.from_percentiles("female", 5.0),
     Anthropometry.from_percentiles("male", 95.0),
@@ -160,11 +164,11 @@ def test_over_random_postures_every_vertex_stays_near_its_bone(worker):
 
 
 def _ring(mesh_vertices, joint_local, plane_axes):
-    """Points at 0.8 of the mesh's own extent around the joint, in the plane ``plane_axes``."""
+    """Points at RING_FRACTION of the mesh's own extent around the joint, in the plane ``plane_axes``."""
     near = mesh_vertices[np.abs((mesh_vertices - joint_local) @ np.cross(*plane_axes)) < 0.01]
     ext = [np.abs((near - joint_local) @ ax).max() for ax in plane_axes]
     t = np.linspace(0, 2 * np.pi, 8, endpoint=False)
-    return joint_local + 0.8 * (
+    return joint_local + RING_FRACTION * (
         np.outer(np.cos(t) * ext[0], plane_axes[0]) + np.outer(np.sin(t) * ext[1], plane_axes[1])
     )
 
