@@ -25,7 +25,8 @@ N_POSTURES = 200
 RING_FRACTION = 0.85
 """Ring points at this fraction of the segment's extent around the joint (near its skin). At 0.85
 the test catches spinal cuts without their overlap; at 0.9 the oval ball of the thigh at the hip
-leaves a spot uncovered at 47 degrees of hip flexion (known, a millimetre-scale notch)."""
+leaves a spot uncovered in one posture (47 degrees of hip flexion with abduction and rotation;
+known, its size not measured)."""
 WORKERS = [
     Anthropometry.from_percentiles("female", 5.0),
     Anthropometry.from_percentiles("male", 95.0),
