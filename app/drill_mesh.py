@@ -28,10 +28,13 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
+from human_model.grip import GRIP_DIAMETER_M
+
 DRILL_TIP_FROM_GRIP_M = 0.30
 """How far the bit tip reaches distally from the grip centre, along the bit (-z), metres."""
-DRILL_GRIP_DIAMETER_M = 0.035
-"""Diameter of the handle cylinder the fist closes around, metres."""
+DRILL_GRIP_DIAMETER_M = GRIP_DIAMETER_M
+"""Diameter of the handle cylinder the fist closes around, metres (the body surface's
+:data:`human_model.grip.GRIP_DIAMETER_M`, so the fist and the handle are one size)."""
 DRILL_GRIP_LENGTH_M = 0.12
 """Length of the handle cylinder along the knuckle row (x), metres."""
 DRILL_BIT_AXIS_OFFSET_M = 0.08

@@ -32,6 +32,7 @@ from app.pipeline import AssessOptions, assess
 from app.pipeline.worker_profile import human_for, resolve_worker
 from app.scenario import load_scenario
 from app.workstation import BUILTIN_MESHES, builtin_mesh
+from human_model.grip import GRIP_DIAMETER_M, grip_axis_local
 from human_model.model import BASE_NQ
 from human_model.transforms import wxyz_to_rotation
 
@@ -87,6 +88,9 @@ def test_the_drill_parts_are_closed_and_the_grip_is_the_fists_cylinder():
     assert set(parts) == {"grip", "battery", "motor", "chuck", "bit"}
     assert all(p.is_watertight and p.volume > 0 for p in parts.values())
     grip = np.asarray(parts["grip"].vertices)
+    # the handle is the one the body surface's fist closes around: same axis, same diameter
+    np.testing.assert_array_equal(grip_axis_local("right_hand"), [1.0, 0.0, 0.0])
+    assert DRILL_GRIP_DIAMETER_M == GRIP_DIAMETER_M
     radial = np.linalg.norm(grip[:, 1:], axis=1)  # distance from the x axis
     assert radial.max() == pytest.approx(0.5 * DRILL_GRIP_DIAMETER_M, rel=1e-9)
     assert grip[:, 0].min() == pytest.approx(-0.5 * DRILL_GRIP_LENGTH_M)
