@@ -51,7 +51,12 @@ def main() -> None:
     try:
         scene = DesignerScene(server, Path(tempfile.mkdtemp()), lambda _joint: None)
         real_show = scene.overlays.show
-        variants = {"no overlays": [], "overlays": [], "overlays + envelope": [], "missed": []}
+        variants: dict[str, list[float]] = {
+            "no overlays": [],
+            "overlays": [],
+            "overlays + envelope": [],
+            "missed": [],
+        }
         for a, s in reached + missed:  # warm-up: meshes, labels, envelope
             scene.show(a, s)
         block = 10
