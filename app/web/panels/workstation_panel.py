@@ -29,7 +29,7 @@ from ..edits import (
 )
 from ..gizmo_events import GizmoPose
 from ..workstation_view import WorkstationView
-from .common import EditContext, set_value
+from .common import EditContext, Field, set_value
 
 NONE = "(none)"
 ALL = "all objects"
@@ -96,8 +96,10 @@ class WorkstationPanel:
         )
         self.selection.on_update(self._selected)
         self.gizmo.on_update(ctx.gizmo_events.wrap(self._dragged))
-        self.units.on_update(self._reimport)
-        self.up.on_update(self._reimport)
+        # watched: a study sync (another edit's result) must not overwrite a unit or axis the
+        # browser sent before this callback read it (app.web.pending)
+        self.ctx.watch(Field(self.units, lambda _s: None), self._reimport)
+        self.ctx.watch(Field(self.up, lambda _s: None), self._reimport)
         self.toggle_part.on_click(self._toggle_part)
         self.floor.on_click(lambda e: self._move(e, "floor"))
         self.front.on_click(lambda e: self._move(e, "front"))
@@ -186,8 +188,8 @@ class WorkstationPanel:
         except MeshError as exc:
             self.import_info.content = f"Not loaded: {exc}"
             return
-        set_value(self.units, imported.units)
-        set_value(self.up, imported.up)
+        self.ctx.write(self.units, imported.units)
+        self.ctx.write(self.up, imported.up)
         faces = f"{imported.n_faces:,} faces"
         if shown is not None and shown.display.simplified:
             faces = f"{shown.display.shown_faces:,} of {imported.n_faces:,} faces shown"
