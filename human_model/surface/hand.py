@@ -29,7 +29,7 @@ from .loft import sample_sections, stations_between
 from .parts import forward_part, joined, tube_between, vertical_part
 from .sections import Section
 
-N_AROUND = 24
+N_AROUND = 18
 
 
 def fist_mesh(

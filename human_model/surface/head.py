@@ -26,8 +26,8 @@ from .loft import sample_sections, stations_between
 from .parts import joined, tube_between, vertical_part
 from .sections import Section
 
-N_AROUND = 40
-SPACING_M = 0.012
+N_AROUND = 28
+SPACING_M = 0.017
 
 
 def head_mesh(

@@ -26,8 +26,8 @@ from .loft import sample_sections, stations_between
 from .parts import joined, vertical_part
 from .sections import Section
 
-N_AROUND = 28
-SPACING_M = 0.02
+N_AROUND = 24
+SPACING_M = 0.026
 CHILD_INSET = 0.95
 """The shank's ball at the knee and the forearm's at the elbow, as a fraction of the upper
 segment's ball there: two equal balls on one centre would flicker (z-fighting)."""

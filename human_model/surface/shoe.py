@@ -22,7 +22,7 @@ from .loft import sample_sections, stations_between
 from .parts import forward_part, joined
 from .sections import Section
 
-N_AROUND = 32
+N_AROUND = 24
 HEEL_BACK_M = 0.012
 EXPONENT = 3.5
 
