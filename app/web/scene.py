@@ -98,8 +98,8 @@ class DesignerScene:
         self._tool_hand: str | None = None
         scene = server.scene
         scene.set_up_direction("+z")
-        server.initial_camera.position = (-1.3, -2.3, 1.9)
-        server.initial_camera.look_at = (0.45, -0.1, 1.05)
+        server.initial_camera.position = (-0.75, -1.95, 1.7)
+        server.initial_camera.look_at = (0.4, -0.05, 1.1)
         scene.add_grid("/floor/grid", width=6.0, height=6.0, plane="xy", cell_size=0.25)
         self._com = scene.add_icosphere("/floor/com", radius=0.03, color=COM_RGB)
         self._support = scene.add_line_segments(

@@ -79,6 +79,9 @@ def test_the_page_renders_the_human_and_a_real_drag_moves_the_hand(
     try:
         page.get_by_role("tab", name="Results").click()
         page.wait_for_selector("text=r_shoulder_flexion", timeout=TIMEOUT_MS)
+        if os.environ.get("WD_UPDATE_SCREENSHOT") == "1":  # the README's picture: full quality
+            for client in server.get_clients().values():
+                app.render_quality.set_quality(client, "full", "the README screenshot")
         _close_notifications(page)
         page.wait_for_timeout(2500)  # SwiftShader fade-in
         shot = page.screenshot()
