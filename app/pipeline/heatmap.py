@@ -52,7 +52,7 @@ from typing import Literal, get_args
 import numpy as np
 from numpy.typing import ArrayLike
 
-from app.scenario.schema import Scenario, TargetSpec, TaskSpec
+from app.scenario.schema import PostureSpec, Scenario, TargetSpec, TaskSpec
 from fatigue import MaFatigueModel
 from human_model import HumanModel
 from human_model.batch_statics import static_torques_batch
@@ -64,7 +64,7 @@ from human_model.model import BASE_NQ, BASE_NV
 from human_model.strength import StrengthTables, percent_capable, worker_strength_from
 
 from .assessment import UNREACHED_M, scenario_strength_tables, task_loads
-from .posture import IK_OPTIONS, ResolvedPosture, balance_target_xy, ik_targets
+from .posture import IK_OPTIONS, ResolvedPosture, balance_target_xy, ik_targets, solve_start
 from .prediction import predicts, resolve_task_posture
 from .schedule import torque_schedule
 from .worker_profile import ResolvedWorker, human_for, resolve_worker
@@ -364,6 +364,10 @@ class PointSolver:
         self._template = self._targets.get(effector)
         centre = self._template.position_m if self._template is not None else (0.0, 0.0, 0.0)
         self._ik_template = ik_targets(self.task_at(centre))
+        posture = scenario.posture
+        self.held: PostureSpec | None = posture if posture and posture.solve_targets else None
+        """A stored posture the targets are solved from, its locked DOF held at every point
+        (a posture taken as it is would not follow the targets: ignored, as before)."""
 
     def task_at(self, position_m: ArrayLike) -> TaskSpec:
         """The task with the effector's target at ``position_m`` (its orientation kept)."""
@@ -394,7 +398,7 @@ class PointSolver:
         return resolve_task_posture(
             self.human,
             self.task_at(position_m),
-            None,
+            self.held,
             strength=self.strength,
             strength_z=self.worker.strength_z,
             q_start=q_start,
@@ -412,7 +416,7 @@ class PointSolver:
     @property
     def batches(self) -> bool:
         """Whether :meth:`solve_many` solves the postures together (``dls`` mode)."""
-        return not predicts(self.scenario.task, None)
+        return not predicts(self.scenario.task, self.held)
 
     def postures(self, positions_m: ArrayLike) -> list[ResolvedPosture]:
         """The posture at each target from neutral, as :meth:`solve` finds it.
@@ -423,13 +427,17 @@ class PointSolver:
         points = np.asarray(positions_m, dtype=float).reshape(-1, 3)
         if not self.batches:
             return [self.posture_at(p) for p in points]
-        human, start = self.human, self.human.q_neutral()
+        human = self.human
+        start, options = solve_start(human, self.held, None, IK_OPTIONS)
         targets = [self.ik_targets_at(p) for p in points]
         coms = [balance_target_xy(human, t, start, self.loads) for t in targets]
         results = solve_ik_batch(
-            human, [start] * len(points), targets, IK_OPTIONS, com_targets_xy=coms
+            human, [start] * len(points), targets, options, com_targets_xy=coms
         )
-        return [ResolvedPosture(r.q, "ik", r, snapshot=r.snapshot) for r in results]
+        return [
+            ResolvedPosture(r.q, "ik", r, locked_dofs=options.locked_dofs, snapshot=r.snapshot)
+            for r in results
+        ]
 
     def solve_many(self, positions_m: ArrayLike) -> GridMetrics:
         """:meth:`solve` at each target from neutral: :meth:`postures`, then :meth:`metrics_many`."""

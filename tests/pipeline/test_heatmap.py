@@ -19,7 +19,7 @@ from app.pipeline.heatmap import (
 )
 from app.pipeline.sweep import sweep_metrics
 from app.scenario import load_scenario
-from app.scenario.schema import TargetSpec
+from app.scenario.schema import PostureSpec, TargetSpec
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "assets" / "scenarios"
 LIVE = AssessOptions(population=False)
@@ -207,3 +207,20 @@ def test_colour_errors_name_the_problem():
         heatmap_colors([1.0], "rula")  # type: ignore[arg-type]
     with pytest.raises(HeatmapSpecError, match="reached has 1 entries for 2 values"):
         heatmap_colors([1.0, 2.0], "endurance_s", reached=[True])
+
+
+def test_a_locked_joint_is_held_at_every_point_as_assess_holds_it(drilling):
+    """A posture solved with locks (the Posture tab's) keeps them over the whole map."""
+    posture = PostureSpec(
+        angles_deg={"r_elbow_flexion": 70.0}, solve_targets=True, locked_dofs=["r_elbow_flexion"]
+    )
+    locked = drilling.model_copy(update={"posture": posture})
+    spec = HeatmapSpec("sagittal", HAND, width_m=0.3, height_m=0.3, n_u=2, n_v=2)
+    hm = heatmap(locked, spec)
+    free = heatmap(drilling, spec)
+    assert not np.allclose(hm.peak_relative_load, free.peak_relative_load)
+    for k in range(hm.n):
+        moved = _with_target(drilling, "right_hand", hm.points_m[k])
+        m = sweep_metrics(assess(moved.model_copy(update={"posture": posture}), LIVE))
+        assert hm.peak_relative_load[k] == pytest.approx(m.peak_relative_load, rel=1e-9)
+        assert hm.endurance_s[k] == pytest.approx(m.endurance_s, rel=1e-9)
