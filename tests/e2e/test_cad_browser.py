@@ -10,7 +10,8 @@ import pytest
 from PIL import Image
 
 from .conftest import open_viser_page
-from .test_designer_browser import JS_PROJECT, _close_notifications, _node_js
+from .page_js import JS_PROJECT
+from .test_designer_browser import _close_notifications, _node_js
 
 pytestmark = pytest.mark.e2e
 

@@ -10,18 +10,13 @@ import pytest
 from PIL import Image
 
 from .conftest import open_viser_page
+from .page_js import JS_PROJECT
 
 pytestmark = pytest.mark.e2e
 
 ROOT = Path(__file__).resolve().parents[2]
 SCREENSHOT = ROOT / "docs" / "screenshot.png"
 TIMEOUT_MS = 30_000
-
-JS_PROJECT = """([name, off]) => { const m = window.__viserMutable, o = m.nodeRefFromName[name];
-  const V = o.position.constructor; const v = new V(off[0], off[1], off[2]);
-  o.localToWorld(v); v.project(m.camera);
-  const r = document.querySelector('canvas').getBoundingClientRect();
-  return [r.left + (v.x + 1) / 2 * r.width, r.top + (1 - v.y) / 2 * r.height]; }"""
 
 
 def _node_js(name: str, expr: str) -> str:

@@ -7,16 +7,11 @@ import pytest
 from human_model.transforms import wxyz_to_rotation
 
 from .conftest import open_viser_page
+from .page_js import JS_PROJECT
 
 pytestmark = pytest.mark.e2e
 
 TIMEOUT_MS = 30_000
-
-JS_PROJECT = """([name, off]) => { const m = window.__viserMutable, o = m.nodeRefFromName[name];
-  const V = o.position.constructor; const v = new V(off[0], off[1], off[2]);
-  o.localToWorld(v); v.project(m.camera);
-  const r = document.querySelector('canvas').getBoundingClientRect();
-  return [r.left + (v.x + 1) / 2 * r.width, r.top + (1 - v.y) / 2 * r.height]; }"""
 
 JS_QUAT = """(name) => { const o = window.__viserMutable?.nodeRefFromName?.[name];
   return o ? [o.quaternion.w, o.quaternion.x, o.quaternion.y, o.quaternion.z] : null; }"""

@@ -6,6 +6,7 @@ import pytest
 from app.web.edits import with_target
 
 from .conftest import open_viser_page
+from .page_js import JS_PROJECT
 
 pytestmark = pytest.mark.e2e
 
@@ -15,12 +16,6 @@ LABEL = "/overlays/unreached/right_hand/distance"
 GIZMO = "/targets/right_hand"
 GIZMO_SCALE = 0.22
 HOLE_TARGET_M = (0.38, -0.2, 1.25)
-
-JS_PROJECT = """([name, off]) => { const m = window.__viserMutable, o = m.nodeRefFromName[name];
-  const V = o.position.constructor; const v = new V(off[0], off[1], off[2]);
-  o.localToWorld(v); v.project(m.camera);
-  const r = document.querySelector('canvas').getBoundingClientRect();
-  return [r.left + (v.x + 1) / 2 * r.width, r.top + (1 - v.y) / 2 * r.height]; }"""
 
 JS_VISIBLE = f"() => window.__viserMutable?.nodeRefFromName?.['{LINE}']?.visible ?? null"
 JS_LABEL_TEXT = f"""() => {{

@@ -16,6 +16,7 @@ from app.web.viser_internals import gui_uuid
 from app.web.wsclient import upload_messages
 
 from .conftest import TIMEOUT_S, wait_clients
+from .ws_messages import click_message
 
 
 def _gizmo(name, position, phase="update"):
@@ -299,18 +300,7 @@ def test_clicking_a_segment_selects_its_joint_for_the_plots(designer, ws_clients
     server, app = designer
     a = ws_clients()
     wait_clients(server, 1)
-    a.send(
-        {
-            "type": "SceneNodeClickMessage",
-            "name": "/human/r_shank/mesh",
-            "instance_index": None,
-            "ray_origin": (0.0, 0.0, 0.0),
-            "ray_direction": (1.0, 0.0, 0.0),
-            "screen_pos": (0.5, 0.5),
-            "modifier": None,
-            "owner": "",
-        }
-    )
+    a.send(click_message("/human/r_shank/mesh"))
     _wait_until(lambda: app.state.selected_joint == "r_knee")
     _wait_until(lambda: "r_knee" in app.fatigue_panel.text.content)
     assert app.fatigue_panel.joint.value == "r_knee"

@@ -14,6 +14,7 @@ from human_model.transforms import wxyz_to_rotation
 
 from .conftest import TIMEOUT_S, wait_clients
 from .test_app_ws import _gui, _note, _wait_until
+from .ws_messages import click_message
 
 REALDATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "realdata" / "cad"
 TABLE = REALDATA / "makerspace_machineryTable.stl"
@@ -39,16 +40,7 @@ def _drawn(app, index, predicate):
 
 
 def _click(name, origin, direction):
-    return {
-        "type": "SceneNodeClickMessage",
-        "name": name,
-        "instance_index": None,
-        "ray_origin": tuple(float(c) for c in origin),
-        "ray_direction": tuple(float(c) for c in direction),
-        "screen_pos": (0.5, 0.5),
-        "modifier": None,
-        "owner": "",
-    }
+    return click_message(name, origin, direction)
 
 
 @pytest.fixture()

@@ -14,6 +14,7 @@ from app.web.edits.posture import joint_dofs
 from human_model.transforms import rotation_to_wxyz, wxyz_to_rotation
 
 from .conftest import TIMEOUT_S, wait_clients
+from .ws_messages import click_message
 
 
 def gui(handle, value):
@@ -156,18 +157,7 @@ def test_clicking_a_segment_shows_its_joint_sliders(designer, ws_clients):
     server, app = designer
     a = ws_clients()
     wait_clients(server, 1)
-    a.send(
-        {
-            "type": "SceneNodeClickMessage",
-            "name": "/human/l_thigh/mesh",
-            "instance_index": None,
-            "ray_origin": (0.0, 0.0, 0.0),
-            "ray_direction": (1.0, 0.0, 0.0),
-            "screen_pos": (0.5, 0.5),
-            "modifier": None,
-            "owner": "",
-        }
-    )
+    a.send(click_message("/human/l_thigh/mesh"))
     panel = app.posture_panel
     hip = list(joint_dofs()["l_hip"])
     wait_until(lambda: panel.joint.value == "l_hip")
