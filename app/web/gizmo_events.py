@@ -57,6 +57,8 @@ class OrderedGizmoEvents:
         self._callbacks = callbacks
         self._sequence = itertools.count()
         self._newest: dict[str, int] = {}
+        self._sent: dict[str, GizmoPose] = {}
+        """Per gizmo, the pose of the current drag's last update (see :meth:`_with_sent_pose`)."""
         self._lock = threading.Lock()
 
     def wrap(
@@ -68,11 +70,13 @@ class OrderedGizmoEvents:
             handle = event.target
             x, y, z = (float(c) for c in handle.position)
             w, qx, qy, qz = (float(c) for c in handle.wxyz)
-            pose = GizmoPose((x, y, z), (w, qx, qy, qz), str(getattr(event, "phase", "update")))
+            phase = str(getattr(event, "phase", "update"))
+            pose = GizmoPose((x, y, z), (w, qx, qy, qz), phase)
             key = str(handle.name)
             with self._lock:
                 sequence = next(self._sequence)
                 self._newest[key] = sequence
+                pose = self._with_sent_pose(key, pose)
             queue = (
                 "server" if event.client_id is None else self._callbacks.client_key(event.client_id)
             )
@@ -84,6 +88,22 @@ class OrderedGizmoEvents:
                 return
 
         return on_event
+
+    def _with_sent_pose(self, key: str, pose: GizmoPose) -> GizmoPose:
+        """The pose a drag's end stands for: the browser's last update, not the handle's now.
+
+        viser's drag-end message carries no pose, so the handle's is read; a study sync on
+        another thread may have written the handle since the last update (the object or
+        target it shows, before the drag's own edit landed), and the drag would then end
+        where it started. Called under the lock, in message order.
+        """
+        if pose.phase == "update":
+            self._sent[key] = pose
+            return pose
+        last = self._sent.pop(key, None)
+        if pose.phase == "end" and last is not None:
+            return GizmoPose(last.position_m, last.wxyz, "end")
+        return pose
 
     def _run(
         self,
