@@ -29,24 +29,10 @@ from pathlib import Path
 import numpy as np
 
 from ._tables import DATA_DIR
+from .body_dimension_table import BODY_DIMENSION_TABLE, COLUMNS
 
-TABLE = "ansur2_body_dimensions.csv"
-HEADER = [
-    "dimension",
-    "sex",
-    "ansur_variable",
-    "n",
-    "mean_m",
-    "sd_m",
-    "intercept_m",
-    "per_stature_m_per_m",
-    "per_mass_m_per_kg",
-    "residual_sd_m",
-    "r_squared",
-    "description",
-    "source",
-    "confidence",
-]
+TABLE = BODY_DIMENSION_TABLE
+HEADER = list(COLUMNS)
 
 DIMENSIONS: tuple[tuple[str, str, str], ...] = (
     ("chest_circumference", "chestcircumference", "chest girth at the nipples, under the arms"),

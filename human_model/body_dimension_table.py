@@ -21,7 +21,7 @@ from .errors import DataTableError
 
 BODY_DIMENSION_TABLE = "ansur2_body_dimensions.csv"
 SEXES = ("male", "female")
-_NUMERIC = (
+NUMERIC_COLUMNS = (
     "mean_m",
     "sd_m",
     "intercept_m",
@@ -30,6 +30,18 @@ _NUMERIC = (
     "residual_sd_m",
     "r_squared",
 )
+"""The table's numeric columns, metres (or 1 for ``r_squared``), in file order."""
+COLUMNS = (
+    "dimension",
+    "sex",
+    "ansur_variable",
+    "n",
+    *NUMERIC_COLUMNS,
+    "description",
+    "source",
+    "confidence",
+)
+"""Every column of the table, in file order (the derivation writes them)."""
 
 
 class BodyDimensionTableError(DataTableError):
@@ -87,7 +99,7 @@ def parse_row(row: Mapping[str, str], line: int) -> DimensionRegression:
     if sex not in SEXES:
         raise BodyDimensionTableError(f"{where} ({name}): sex must be one of {SEXES}, got {sex!r}")
     values: dict[str, float] = {}
-    for column in _NUMERIC:
+    for column in NUMERIC_COLUMNS:
         cell = row.get(column)
         try:
             value = float(cell) if cell is not None else math.nan
