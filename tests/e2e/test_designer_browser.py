@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 from .conftest import open_viser_page
-from .page_js import JS_PROJECT
+from .page_js import JS_PROJECT, wait_row_changed
 
 pytestmark = pytest.mark.e2e
 
@@ -100,13 +100,7 @@ def test_the_page_renders_the_human_and_a_real_drag_moves_the_hand(
         )
         target_x = app.state.scenario.task.targets["right_hand"].position_m[0]
         assert target_x > 0.43
-        page.wait_for_function(
-            """(before) => { const r = [...document.querySelectorAll('tr')]
-                 .find(t => t.innerText.includes('r_shoulder_flexion'));
-               return r && r.innerText !== before; }""",
-            arg=before_row,
-            timeout=TIMEOUT_MS,
-        )
+        wait_row_changed(page, "r_shoulder_flexion", before_row, TIMEOUT_MS)
         torque = float(_shoulder_row(page).split("\t")[1].strip("* "))
         assert torque > 41.0  # reaching further forward loads the shoulder more (39.9 N·m before)
     finally:
@@ -132,13 +126,7 @@ def test_a_tool_mass_edit_changes_the_results_in_both_browsers(browser_context, 
         for page in (first, second):
             if page is first:
                 page.get_by_role("tab", name="Results").click()
-            page.wait_for_function(
-                """(before) => { const r = [...document.querySelectorAll('tr')]
-                     .find(t => t.innerText.includes('r_shoulder_flexion'));
-                   return r && r.innerText !== before; }""",
-                arg=before,
-                timeout=TIMEOUT_MS,
-            )
+            wait_row_changed(page, "r_shoulder_flexion", before, TIMEOUT_MS)
         assert app.state.scenario.task.tool.mass_kg == 2.0
         after = float(_shoulder_row(second).split("\t")[1].strip("* "))
         assert after < 39.9 - 3.0

@@ -7,7 +7,7 @@ import pytest
 from human_model.transforms import wxyz_to_rotation
 
 from .conftest import open_viser_page
-from .page_js import JS_PROJECT
+from .page_js import JS_PROJECT, wait_row_changed
 
 pytestmark = pytest.mark.e2e
 
@@ -73,13 +73,7 @@ def test_the_elbow_slider_changes_the_elbow_and_the_torque_shown(browser_context
         want = human_q.frame("r_upper_arm").rotation.T @ human_q.frame("r_forearm").rotation
         np.testing.assert_allclose(rel, want, atol=1e-5)
         page.get_by_role("tab", name="Results").click()
-        page.wait_for_function(
-            """(before) => { const r = [...document.querySelectorAll('tr')]
-                 .find(t => t.innerText.includes('r_elbow_flexion'));
-               return r && r.innerText !== before; }""",
-            arg=before_row,
-            timeout=TIMEOUT_MS,
-        )
+        wait_row_changed(page, "r_elbow_flexion", before_row, TIMEOUT_MS)
         shown = float(_row(page, "r_elbow_flexion").split("\t")[1].strip("* "))
         assert shown == pytest.approx(after.dof("r_elbow_flexion").torque_Nm, abs=0.051)
         assert abs(shown - before.dof("r_elbow_flexion").torque_Nm) > 0.5
