@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -51,6 +52,20 @@ _THREAD = threading.local()
 _MAX_CACHED_BATCHES = 32
 
 
+def _thread_cache(name: str) -> dict[tuple[object, ...], Any]:
+    """The calling thread's cache ``name``, ready for one more entry.
+
+    It is emptied when it holds :data:`_MAX_CACHED_BATCHES` entries.
+    """
+    cache: dict[tuple[object, ...], Any] | None = getattr(_THREAD, name, None)
+    if cache is None:
+        cache = {}
+        setattr(_THREAD, name, cache)
+    elif len(cache) >= _MAX_CACHED_BATCHES:
+        cache.clear()
+    return cache
+
+
 def _single_batch(
     layout: tuple[tuple[int, ...], bool], human: HumanModel, opts: IKOptions
 ) -> StepBatch:
@@ -59,15 +74,10 @@ def _single_batch(
     Every buffer a solve reads is written by it first (the third level's rows before any step
     that uses them), so reusing one across solves changes nothing but the allocations.
     """
-    cache: dict[tuple[object, ...], StepBatch] | None = getattr(_THREAD, "batches", None)
-    if cache is None:
-        cache = _THREAD.batches = {}
     key = (layout, human, opts)
-    batch = cache.get(key)
+    batch: StepBatch | None = getattr(_THREAD, "batches", {}).get(key)
     if batch is None:
-        if len(cache) >= _MAX_CACHED_BATCHES:
-            cache.clear()
-        batch = cache[key] = StepBatch.allocate(layout, 1, human, opts)
+        batch = _thread_cache("batches")[key] = StepBatch.allocate(layout, 1, human, opts)
     return batch
 
 
@@ -125,14 +135,10 @@ def _thread_problem(
     if not opts.reuse_setup:
         return _new_problem(human, posture, targets, opts, q_rest, com_xy)
     key = (human, opts, problem_shape(human, targets), com_xy is not None)
-    cache: dict[tuple[object, ...], IKProblem] | None = getattr(_THREAD, "problems", None)
-    if cache is None:
-        cache = _THREAD.problems = {}
-    problem = cache.get(key)
+    problem: IKProblem | None = getattr(_THREAD, "problems", {}).get(key)
     if problem is None:
-        if len(cache) >= _MAX_CACHED_BATCHES:
-            cache.clear()
-        problem = cache[key] = _new_problem(human, posture, targets, opts, q_rest, com_xy)
+        problem = _new_problem(human, posture, targets, opts, q_rest, com_xy)
+        _thread_cache("problems")[key] = problem
     else:
         problem.retarget(posture, targets, q_rest, com_xy)
     return problem
