@@ -18,3 +18,19 @@ def wait_row_changed(page, dof: str, before: str, timeout_ms: float) -> None:
         arg=[dof, before],
         timeout=timeout_ms,
     )
+
+
+def mouse_drag(page, node: str, start_offset, end_offset, steps: int, pause_ms: float = 40) -> None:
+    """A real mouse drag in ``steps`` moves from one point of ``node``'s frame to another.
+
+    The points are projected through the live camera (:data:`JS_PROJECT`), e.g. two points on a
+    gizmo's arrow.
+    """
+    sx, sy = page.evaluate(JS_PROJECT, [node, list(start_offset)])
+    ex, ey = page.evaluate(JS_PROJECT, [node, list(end_offset)])
+    page.mouse.move(sx, sy)
+    page.mouse.down()
+    for i in range(1, steps + 1):
+        page.mouse.move(sx + (ex - sx) * i / steps, sy + (ey - sy) * i / steps)
+        page.wait_for_timeout(pause_ms)
+    page.mouse.up()

@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 from .conftest import open_viser_page
-from .page_js import JS_PROJECT, wait_row_changed
+from .page_js import mouse_drag, wait_row_changed
 
 pytestmark = pytest.mark.e2e
 
@@ -86,14 +86,7 @@ def test_the_page_renders_the_human_and_a_real_drag_moves_the_hand(
         x0 = page.evaluate(_node_js("/human/r_hand", "position.x"))
         gizmo = "/targets/right_hand"
         scale = 0.22
-        sx, sy = page.evaluate(JS_PROJECT, [gizmo, [0.6 * scale, 0, 0]])
-        ex, ey = page.evaluate(JS_PROJECT, [gizmo, [1.3 * scale, 0, 0]])
-        page.mouse.move(sx, sy)
-        page.mouse.down()
-        for i in range(1, 16):
-            page.mouse.move(sx + (ex - sx) * i / 15, sy + (ey - sy) * i / 15)
-            page.wait_for_timeout(40)
-        page.mouse.up()
+        mouse_drag(page, gizmo, [0.6 * scale, 0, 0], [1.3 * scale, 0, 0], 15)
         page.wait_for_function(
             f"() => ({_node_js('/human/r_hand', 'position.x')})() > {x0} + 0.05",
             timeout=TIMEOUT_MS,

@@ -7,7 +7,7 @@ import pytest
 from human_model.transforms import wxyz_to_rotation
 
 from .conftest import open_viser_page
-from .page_js import JS_PROJECT, wait_row_changed
+from .page_js import mouse_drag, wait_row_changed
 
 pytestmark = pytest.mark.e2e
 
@@ -98,14 +98,7 @@ def test_a_locked_joint_stays_put_during_a_real_drag(browser_context, designer):
             "() => window.__viserMutable.nodeRefFromName['/human/r_hand'].position.x"
         )
         scale = 0.22
-        sx, sy = page.evaluate(JS_PROJECT, ["/targets/right_hand", [0.6 * scale, 0, 0]])
-        ex, ey = page.evaluate(JS_PROJECT, ["/targets/right_hand", [1.3 * scale, 0, 0]])
-        page.mouse.move(sx, sy)
-        page.mouse.down()
-        for i in range(1, 16):
-            page.mouse.move(sx + (ex - sx) * i / 15, sy + (ey - sy) * i / 15)
-            page.wait_for_timeout(40)
-        page.mouse.up()
+        mouse_drag(page, "/targets/right_hand", [0.6 * scale, 0, 0], [1.3 * scale, 0, 0], 15)
         page.wait_for_function(
             f"""() => window.__viserMutable.nodeRefFromName['/human/r_hand'].position.x
                  > {x0} + 0.03""",

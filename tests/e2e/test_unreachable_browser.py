@@ -6,7 +6,7 @@ import pytest
 from app.web.edits import with_target
 
 from .conftest import open_viser_page
-from .page_js import JS_PROJECT
+from .page_js import mouse_drag
 
 pytestmark = pytest.mark.e2e
 
@@ -29,14 +29,7 @@ JS_LABEL_VISIBLE = f"""(() => {{
 
 def _drag_up(page, metres):
     """A real mouse drag of the gizmo's z arrow, ``metres`` up (as projected on screen)."""
-    sx, sy = page.evaluate(JS_PROJECT, [GIZMO, [0, 0, 0.6 * GIZMO_SCALE]])
-    ex, ey = page.evaluate(JS_PROJECT, [GIZMO, [0, 0, 0.6 * GIZMO_SCALE + metres]])
-    page.mouse.move(sx, sy)
-    page.mouse.down()
-    for i in range(1, 21):
-        page.mouse.move(sx + (ex - sx) * i / 20, sy + (ey - sy) * i / 20)
-        page.wait_for_timeout(40)
-    page.mouse.up()
+    mouse_drag(page, GIZMO, [0, 0, 0.6 * GIZMO_SCALE], [0, 0, 0.6 * GIZMO_SCALE + metres], 20)
 
 
 def test_dragging_the_hand_target_out_of_reach_draws_the_line_and_distance(
