@@ -48,7 +48,17 @@ def test_a_sweep_runs_from_the_gui_with_progress_a_plot_and_the_best_value(desig
     # the same numbers as the pipeline's sweep of the study
     assert result == sweep(app.state.scenario, "tool_mass_kg", values)
     assert result.best_index == best_index(result.points)
-    # the other browser saw the progress bar advance to 100 and the plot get the data
+    # the other browser saw the progress bar advance to 100 and the plot get the data (the
+    # job is done on the server before its last messages reach the browser: wait for them)
+    b.wait_for(
+        lambda m: (
+            m["type"] == "GuiUpdateMessage"
+            and m["uuid"] == panel.sweep_progress._impl.uuid
+            and m["updates"].get("value") == 100.0
+        ),
+        TIMEOUT_S,
+        start=start_b,
+    )
     progress = _updates(b, panel.sweep_progress, "value", start_b)
     assert progress and progress == sorted(progress) and progress[-1] == 100.0
     b.wait_for(
